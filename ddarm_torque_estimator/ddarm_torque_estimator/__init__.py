@@ -1,0 +1,1 @@
+"""Joint torque estimator from measured motor phase currents, and its calibration tool."""
