@@ -1,0 +1,148 @@
+"""Parameter-set loading and validation: every bad input is one error naming file and field."""
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ddarm_description import ParameterError, list_arms, load_arm, load_arm_parameters
+from ddarm_description.paths import config_dir
+
+
+def test_shipped_sets():
+    assert set(list_arms()) == {"mit_3dof", "mit_3dof_unbalanced", "kd_type1", "kd_type2", "kd_type3",
+                                "prototype1_fivebar"}
+
+
+def test_mit_design_targets():
+    p = load_arm_parameters("mit_3dof")
+    assert p.linkage_mass_kg == pytest.approx(15.0, abs=0.5)     # thesis ch. 8: "≈15 kg"
+    l2, l4, l5, l6 = (p.links[f"link{i}"] for i in (2, 4, 5, 6))
+    assert (l4.mass_kg, l4.com_m, l4.inertia_kg_m2) == (l5.mass_kg, l5.com_m, l5.inertia_kg_m2)
+    assert l2.com_m == 0.0 and l6.com_m == 0.0
+    assert [j.motor for j in p.joints] == ["bl35", "bl25", "bl25"]
+
+
+def test_mit_reach_at_least_0_75_m():
+    from ddarm_description.report import max_reach_m, sample_configurations
+    arm = load_arm("mit_3dof")
+    assert max_reach_m(arm, sample_configurations(arm, 3000)) >= 0.75
+
+
+def _write(tmp_path: Path, data, name="arm.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data) if not isinstance(data, str) else data)
+    return path
+
+
+@pytest.fixture
+def mit_data():
+    return yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
+
+
+def _expect(tmp_path, data, field, match):
+    path = _write(tmp_path, data)
+    with pytest.raises(ParameterError) as err:
+        load_arm(path)
+    assert err.value.field == field
+    assert str(path) in str(err.value) and match in str(err.value)
+
+
+def test_unknown_arm_name():
+    with pytest.raises(ParameterError, match="unknown arm 'mit_4dof'.*known: kd_type1"):
+        load_arm("mit_4dof")
+
+
+def test_missing_field(tmp_path, mit_data):
+    del mit_data["links"]["link2"]["mass_kg"]
+    _expect(tmp_path, mit_data, "links.link2.mass_kg", "missing")
+
+
+def test_negative_mass(tmp_path, mit_data):
+    mit_data["links"]["link6"]["mass_kg"] = -1.0
+    _expect(tmp_path, mit_data, "links.link6.mass_kg", "must be > 0")
+
+
+def test_negative_inertia(tmp_path, mit_data):
+    mit_data["links"]["link3"]["inertia_kg_m2"] = [0.004, -0.03, 0.028]
+    _expect(tmp_path, mit_data, "links.link3.inertia_kg_m2", "must be > 0")
+
+
+def test_unphysical_inertia(tmp_path, mit_data):
+    mit_data["links"]["link3"]["inertia_kg_m2"] = [0.001, 0.5, 0.001]
+    _expect(tmp_path, mit_data, "links.link3.inertia_kg_m2", "triangle inequality")
+
+
+def test_non_numeric_value(tmp_path, mit_data):
+    mit_data["links"]["link2"]["length_m"] = "long"
+    _expect(tmp_path, mit_data, "links.link2.length_m", "must be a number")
+
+
+def test_nan_value(tmp_path, mit_data):
+    text = yaml.safe_dump(mit_data).replace("com_m: 0.225", "com_m: .nan", 1)
+    path = _write(tmp_path, text)
+    with pytest.raises(ParameterError, match="must be finite"):
+        load_arm(path)
+
+
+def test_impossible_geometry(tmp_path, mit_data):
+    mit_data["links"]["link5"]["length_m"] = 0.40      # coupler != lower arm: no parallelogram
+    _expect(tmp_path, mit_data, "links.link5.length_m", "parallelogram")
+
+
+def test_inverted_joint_limits(tmp_path, mit_data):
+    mit_data["joints"]["joint2"]["upper_deg"] = 10.0
+    _expect(tmp_path, mit_data, "joints.joint2.upper_deg", "must exceed lower_deg")
+
+
+def test_unknown_field_and_role(tmp_path, mit_data):
+    bad = copy.deepcopy(mit_data)
+    bad["links"]["link2"]["colour"] = "red"
+    _expect(tmp_path, bad, "links.link2.colour", "unknown field")
+    bad = copy.deepcopy(mit_data)
+    bad["links"]["link2"]["role"] = "wing"
+    _expect(tmp_path, bad, "links.link2.role", "must be one of")
+
+
+def test_missing_role(tmp_path, mit_data):
+    del mit_data["links"]["link6"]
+    _expect(tmp_path, mit_data, "links", "role forearm")
+
+
+def test_wrong_joint_count_and_names(tmp_path, mit_data):
+    bad = copy.deepcopy(mit_data)
+    del bad["joints"]["joint3"]
+    _expect(tmp_path, bad, "joints", "3 joints")
+    bad = copy.deepcopy(mit_data)
+    bad["joints"] = {"base": bad["joints"]["joint1"], "joint2": bad["joints"]["joint2"],
+                     "joint3": bad["joints"]["joint3"]}
+    _expect(tmp_path, bad, "joints", "named joint1")
+
+
+def test_unknown_motor(tmp_path, mit_data):
+    mit_data["joints"]["joint2"]["motor"] = "bl99"
+    path = _write(tmp_path, mit_data)
+    with pytest.raises(ParameterError, match="unknown motor"):
+        load_arm(path)
+
+
+def test_malformed_yaml(tmp_path):
+    path = _write(tmp_path, "name: [unclosed\n")
+    with pytest.raises(ParameterError, match="malformed YAML") as err:
+        load_arm(path)
+    assert err.value.field == "<file>"
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ParameterError, match="cannot read"):
+        load_arm(tmp_path / "nope.yaml")
+
+
+def test_top_level_not_mapping(tmp_path):
+    with pytest.raises(ParameterError, match="top level must be a mapping"):
+        load_arm(_write(tmp_path, "- a\n- b\n"))
+
+
+def test_base_yaw_needs_vertical_plane(tmp_path, mit_data):
+    mit_data["plane"] = "horizontal"
+    _expect(tmp_path, mit_data, "base_yaw", "vertical plane")

@@ -1,0 +1,42 @@
+"""The colcon workspace: five ament_python packages of the documented shape."""
+import importlib
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+PACKAGES = ["ddarm_description", "ddarm_sim", "ddarm_control", "ddarm_torque_estimator", "ddarm_tools"]
+
+
+@pytest.mark.parametrize("name", PACKAGES)
+def test_package_shape(name):
+    pkg = ROOT / name
+    for rel in ("package.xml", "setup.py", "setup.cfg", f"resource/{name}", f"{name}/__init__.py", "config", "test"):
+        assert (pkg / rel).exists(), f"{name}/{rel}"
+    xml = ET.parse(pkg / "package.xml").getroot()
+    assert xml.get("format") == "3" and xml.findtext("name") == name
+    assert xml.find("export/build_type").text == "ament_python"
+    deps = {d.text for d in xml.findall("exec_depend")}
+    if name != "ddarm_description":
+        assert {"ddarm_description", "rclpy"} <= deps
+    cfg = (pkg / "setup.cfg").read_text()
+    assert f"script_dir=$base/lib/{name}" in cfg and f"install_scripts=$base/lib/{name}" in cfg
+    assert re.search(rf"package_name = '{name}'", (pkg / "setup.py").read_text())
+
+
+@pytest.mark.parametrize("name", PACKAGES)
+def test_package_imports(name):
+    assert importlib.import_module(name).__doc__
+
+
+def test_core_modules_do_not_import_rclpy():
+    """Core logic is pure Python + numpy; only node modules may import rclpy."""
+    offenders = []
+    for path in ROOT.glob("ddarm_*/ddarm_*/**/*.py"):
+        if path.stem.endswith("_node") or path.parent.name == "nodes":
+            continue
+        if re.search(r"^\s*(import|from)\s+rclpy", path.read_text(), re.M):
+            offenders.append(str(path.relative_to(ROOT)))
+    assert not offenders
