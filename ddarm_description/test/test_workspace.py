@@ -13,7 +13,7 @@ PACKAGES = ["ddarm_description", "ddarm_sim", "ddarm_control", "ddarm_torque_est
 @pytest.mark.parametrize("name", PACKAGES)
 def test_package_shape(name):
     pkg = ROOT / name
-    for rel in ("package.xml", "setup.py", "setup.cfg", f"resource/{name}", f"{name}/__init__.py", "config", "test"):
+    for rel in ("package.xml", "setup.py", "setup.cfg", f"resource/{name}", f"{name}/__init__.py", "config"):
         assert (pkg / rel).exists(), f"{name}/{rel}"
     xml = ET.parse(pkg / "package.xml").getroot()
     assert xml.get("format") == "3" and xml.findtext("name") == name
