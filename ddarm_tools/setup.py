@@ -21,6 +21,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'ddarm-design = ddarm_tools.design.cli:main',
         ],
     },
 )

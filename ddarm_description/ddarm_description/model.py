@@ -91,6 +91,11 @@ class ArmModel:
     def name(self) -> str:
         return self.params.name
 
+    @property
+    def link_angle_matrix(self) -> np.ndarray:
+        """T with absolute planar link angles θ = T q_planar (identity unless q2 is relative)."""
+        return self._transform.copy()
+
     # ------------------------------------------------------------------ bodies
     def _build_bodies(self):
         p = self.params

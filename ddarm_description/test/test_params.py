@@ -11,7 +11,7 @@ from ddarm_description.paths import config_dir
 
 def test_shipped_sets():
     assert set(list_arms()) == {"mit_3dof", "mit_3dof_unbalanced", "kd_type1", "kd_type2", "kd_type3",
-                                "prototype1_fivebar"}
+                                "prototype1_fivebar", "kd_lab_arm", "kd_lab_arm_2_32"}
 
 
 def test_mit_design_targets():
@@ -49,7 +49,7 @@ def _expect(tmp_path, data, field, match):
 
 
 def test_unknown_arm_name():
-    with pytest.raises(ParameterError, match="unknown arm 'mit_4dof'.*known: kd_type1"):
+    with pytest.raises(ParameterError, match="unknown arm .mit_4dof.*known:.*kd_type1"):
         load_arm("mit_4dof")
 
 

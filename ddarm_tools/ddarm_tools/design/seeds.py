@@ -1,0 +1,143 @@
+"""Seed-vs-ours comparison table, driven by a YAML file of seed values.
+
+Each row of the file (``rows:`` list) has ``id``, ``quantity``, ``unit``, ``seed_value``,
+``resolution`` (the printed last digit, e.g. 0.1 for "24.4"), ``source`` (seed and section) and
+optionally ``seed_consistent: false`` with a ``note`` when REFERENCE §3 shows the seed value
+cannot follow from the seed's own data. A value is *reproduced* when it is within one unit of
+the last printed digit, |ours - seed| <= resolution (plus 1e-9 relative for binary rounding of
+the decimals): the seeds both round and truncate (KD print 3.166 as 3.17 but 4.1256 as 4.12),
+and Table 3 doubles already-rounded values.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+import yaml
+
+from .errors import DesignInputError
+from .report import cell
+
+CSV_COLUMNS = ("quantity", "unit", "seed_value", "ours", "error_pct", "verdict", "source")
+
+
+@dataclass(frozen=True)
+class SeedValue:
+    id: str
+    quantity: str
+    unit: str
+    seed_value: float
+    resolution: float
+    source: str
+    seed_consistent: bool = True
+    note: str = ""
+
+
+def load_seed_values(path: str | Path) -> list[SeedValue]:
+    """Rows of a seed-value file; a malformed file or row raises DesignInputError naming it."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise DesignInputError(f"{path}: cannot read seed values: {exc}") from exc
+    if not isinstance(data, dict) or not isinstance(data.get("rows"), list):
+        raise DesignInputError(f"{path}: expected a mapping with a 'rows' list")
+    rows, seen = [], set()
+    for i, row in enumerate(data["rows"]):
+        where = f"{path}: rows[{i}]"
+        if not isinstance(row, dict):
+            raise DesignInputError(f"{where}: must be a mapping")
+        unknown = set(row) - {f for f in SeedValue.__dataclass_fields__}
+        if unknown:
+            raise DesignInputError(f"{where}: unknown fields {sorted(unknown)}")
+        try:
+            value = SeedValue(**row)
+        except TypeError as exc:
+            raise DesignInputError(f"{where}: {exc}") from exc
+        for field in ("seed_value", "resolution"):
+            number = getattr(value, field)
+            if isinstance(number, bool) or not isinstance(number, (int, float)) or not math.isfinite(number):
+                raise DesignInputError(f"{where}: {field} must be a finite number, got {number!r}")
+        if value.resolution <= 0:
+            raise DesignInputError(f"{where}: resolution must be > 0, got {value.resolution}")
+        if value.id in seen:
+            raise DesignInputError(f"{where}: duplicate id {value.id!r}")
+        seen.add(value.id)
+        rows.append(value)
+    return rows
+
+
+@dataclass(frozen=True)
+class Comparison:
+    seed: SeedValue
+    ours: float
+    note: str
+
+    @property
+    def error_pct(self) -> float:
+        return 100.0 * (self.ours - self.seed.seed_value) / abs(self.seed.seed_value)
+
+    @property
+    def reproduced(self) -> bool:
+        slack = self.seed.resolution + 1e-9 * abs(self.seed.seed_value)
+        return abs(self.ours - self.seed.seed_value) <= slack
+
+    @property
+    def verdict(self) -> str:
+        if self.reproduced:
+            return "reproduced"
+        return "seed inconsistent" if not self.seed.seed_consistent else "MISMATCH"
+
+
+def compare(seeds: list[SeedValue], ours: Mapping[str, tuple[float, str]]) -> list[Comparison]:
+    """Pair every seed row with our (value, note); a row without a computed value is an error."""
+    missing = [s.id for s in seeds if s.id not in ours]
+    if missing:
+        raise DesignInputError(f"no computed value for seed rows {missing}")
+    return [Comparison(s, float(ours[s.id][0]), ours[s.id][1]) for s in seeds]
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.4g}" if abs(value) < 1e4 else f"{value:.0f}"
+
+
+def write_csv(rows: list[Comparison], path: Path) -> None:
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(CSV_COLUMNS)
+        for r in rows:
+            writer.writerow([r.seed.quantity, r.seed.unit, repr(r.seed.seed_value), _fmt(r.ours),
+                             f"{r.error_pct:.2f}", r.verdict, r.seed.source])
+
+
+def markdown_table(rows: list[Comparison]) -> str:
+    lines = ["| quantity | unit | seed | ours | error % | verdict | source |",
+             "|---|---|---|---|---|---|---|"]
+    notes = []
+    for r in rows:
+        text = " ".join(t for t in (r.seed.note, r.note) if t)
+        mark = ""
+        if text:
+            notes.append(text)
+            mark = f" [{len(notes)}]"
+        lines.append(f"| {cell(r.seed.quantity)}{mark} | {r.seed.unit} | {r.seed.seed_value:g} | {_fmt(r.ours)} | "
+                     f"{r.error_pct:+.2f} | {r.verdict} | {r.seed.source} |")
+    lines.append("")
+    lines += [f"[{i}] {n}" for i, n in enumerate(notes, 1)]
+    return "\n".join(lines) + "\n"
+
+
+def load_seed_inputs(path: str | Path) -> dict:
+    """The optional ``inputs`` mapping of a seed-value file: id -> printed value (not compared)."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise DesignInputError(f"{path}: cannot read seed inputs: {exc}") from exc
+    inputs = data.get("inputs", {}) if isinstance(data, dict) else None
+    if not isinstance(inputs, dict) or not all(isinstance(v, dict) and "value" in v for v in inputs.values()):
+        raise DesignInputError(f"{path}: 'inputs' must map ids to {{value: ..., source: ...}}")
+    return {k: v["value"] for k, v in inputs.items()}
