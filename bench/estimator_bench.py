@@ -1,0 +1,60 @@
+"""Throughput of the torque-estimator core: vectorised over a block, and one sample per call.
+
+Prints ``name: value unit`` lines. Run from the repo root:
+    PYTHONPATH=ddarm_description:ddarm_torque_estimator python bench/estimator_bench.py
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from ddarm_description.motors import load_catalogue
+from ddarm_torque_estimator.estimator import RippleTerm, TorqueEstimator, uncalibrated
+
+
+def _best_rate(fn, samples_per_call: int, min_time_s: float) -> float:
+    """Best of five timing rounds (least disturbed by the other jobs on the machine), samples/s."""
+    best = 0.0
+    for _ in range(5):
+        calls, start = 0, time.perf_counter()
+        while True:
+            fn()
+            calls += 1
+            elapsed = time.perf_counter() - start
+            if elapsed >= min_time_s:
+                break
+        best = max(best, calls * samples_per_call / elapsed)
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--block", type=int, default=10_000, help="samples per vectorised call")
+    parser.add_argument("--min-time", type=float, default=0.2, help="seconds per timing round")
+    args = parser.parse_args()
+
+    cat = load_catalogue()
+    motor, sensors = cat.motor("bl25"), cat.sensors
+    # Two ripple terms as a fitted calibration has, so the benchmark includes the Kt(θ) correction.
+    cal = uncalibrated(motor, sensors, "joint2").with_changes(
+        ripple=(RippleTerm(motor.poles, 0.04, 0.3), RippleTerm(motor.stator_slots, 0.03, 1.7)))
+    est = TorqueEstimator(cal, sensors)
+    rng = np.random.default_rng(0)
+    theta = rng.uniform(0, 2 * math.pi, args.block)
+    counts = np.round(2048 + 400 * np.sin(9 * theta[:, None] + np.array([0, 2, 4]) * math.pi / 3)
+                      + rng.normal(0, 1, (args.block, 3)))
+
+    block = _best_rate(lambda: est.estimate(counts, theta), args.block, args.min_time)
+    one_counts, one_theta = counts[0], float(theta[0])
+    single = _best_rate(lambda: est.estimate(one_counts, one_theta), 1, args.min_time)
+    print(f"estimator_block_size: {args.block} samples")
+    print(f"estimator_block_rate: {block:.4g} estimates/s")
+    print(f"estimator_per_sample_rate: {single:.4g} estimates/s")
+    print(f"estimator_per_sample_latency: {1e6 / single:.2f} us")
+
+
+if __name__ == "__main__":
+    main()

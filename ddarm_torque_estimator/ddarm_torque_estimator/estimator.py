@@ -1,0 +1,363 @@
+"""Joint torque from measured phase currents (thesis §7.5.1, (7.1), App. A and App. B), pure numpy.
+
+Estimation chain, per sample (docs/TORQUE_ESTIMATOR.md has the equations and the reasons):
+
+1. ADC counts -> volts with the App. B constants of ``SensorSpec``: ``V = (N - 2048)/204.8``.
+2. Remove the calibrated per-phase isolation-amplifier offsets (V) and convert to amperes with the
+   *nominal* sense gain (shunt x isolation gain), times a per-phase gain correction.
+3. The current-sum (KCL) residual ``F = i_a + i_b + i_c`` is reported as a health signal; a wye
+   winding cannot carry a net current, so a large F means a broken sensor channel.
+4. Flow correction (A.i): ``i_p <- i_p - (F/F*) |i_p|`` with ``F* = sum |i_p|`` (guarded for F* = 0).
+5. Electrical angle ``theta_e = order * pole_pairs * theta_rotor + commutation_offset``; ``order`` is
+   -1 for the App. B wiring (phase sequence opposite to the resolver count).
+6. Torque ``tau = (kt/1.5) * sum_p i_p sin(theta_e + phi_p) * (1 + ripple(theta_rotor))``: ``kt`` is per
+   ampere of phase-current *amplitude* (motor convention), the per-phase constant of (7.1) is kt/1.5
+   (REFERENCE §3C-1); ``kt`` is chosen per torque direction by the sign of the sum.
+
+Bad input policy: the core is stateless, so a block and the same samples one by one give identical
+results. A sample with a non-finite current or angle is returned as torque 0 Nm and zero currents,
+flagged unhealthy (``FAULT_NONFINITE``), and an error is logged; holding the last good value is a
+policy for the consumer (the node), which knows the sample order and how stale a value may become.
+"""
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+from ddarm_description.motors import THREE_PHASE_FACTOR, MotorSpec, SensorSpec
+
+LOG = logging.getLogger(__name__)
+
+PHASE_SHIFTS_RAD = np.array([0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0])
+"""phi_p of (7.1) for phases a, b, c."""
+
+FORMAT_TAG = "ddarm_torque_calibration/1"
+
+FAULT_NONFINITE = 1
+"""A current or the rotor angle was NaN or infinite."""
+FAULT_RESIDUAL = 2
+"""The KCL residual exceeded the calibrated threshold."""
+FAULT_SATURATED = 4
+"""An ADC channel sat at a rail (0 or full scale): the current is unknown beyond it."""
+
+
+class CalibrationError(ValueError):
+    """A calibration file or value is invalid; names the file and the field at fault."""
+
+    def __init__(self, source: str, field_name: str, problem: str):
+        self.source = str(source)
+        self.field = field_name
+        self.problem = problem
+        super().__init__(f"{self.source}: field '{field_name}': {problem}")
+
+
+@dataclass(frozen=True)
+class RippleTerm:
+    """One harmonic of Kt(θ) = Kt0 (1 + Σ a cos(n θ + ψ)), θ the mechanical rotor angle (rad)."""
+    per_revolution: int
+    amplitude: float
+    phase_rad: float
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Everything the estimator needs for one joint beyond the sensor catalogue."""
+    joint: str
+    motor: str
+    pole_pairs: int
+    offsets_v: tuple[float, float, float]
+    """Isolation-amplifier output offsets of phases a, b, c (V), subtracted before scaling."""
+    gain_corrections: tuple[float, float, float]
+    """Multipliers of the nominally scaled phase currents (dimensionless, mean 1)."""
+    phase_order: int
+    """+1: phase sequence follows the resolver count; -1: opposite (App. B wiring)."""
+    commutation_offset_rad: float
+    """Electrical angle at rotor angle 0 (rad, electrical)."""
+    kt_positive_nm_per_a: float
+    kt_negative_nm_per_a: float
+    """Torque per ampere of phase-current amplitude, for positive and negative torque."""
+    ripple: tuple[RippleTerm, ...]
+    residual_threshold_a: float
+    """|i_a + i_b + i_c| above this is a sensor fault."""
+    note: str = ""
+
+    def __post_init__(self) -> None:
+        _validate(self, "<Calibration>")
+
+    def with_changes(self, **changes: Any) -> "Calibration":
+        return replace(self, **changes)
+
+
+def uncalibrated(motor: MotorSpec, sensors: SensorSpec, joint: str) -> Calibration:
+    """Nominal calibration from the catalogue alone.
+
+    Offsets are App. B's, gains are nominal, Kt is the catalogue's for both directions and there is
+    no ripple correction. The phase order and commutation offset are *not known from anything*: we
+    take App. B's relation θ_e = 120° - pole_pairs·X (order -1, offset 120°), which holds only for a
+    drive wired and aligned like the thesis one; a real or simulated drive must be calibrated.
+    """
+    kt = motor.kt_nm_per_a
+    return Calibration(
+        joint=joint, motor=motor.name, pole_pairs=motor.pole_pairs,
+        offsets_v=tuple(sensors.isolation_offsets_v), gain_corrections=(1.0, 1.0, 1.0),
+        phase_order=-1, commutation_offset_rad=math.radians(120.0),
+        kt_positive_nm_per_a=kt, kt_negative_nm_per_a=kt, ripple=(),
+        # Drives trip on a current sum of a few per cent of peak current (ground-fault detection);
+        # 5 % of the instantaneous rating is far above gain errors and noise at the catalogue values.
+        residual_threshold_a=0.05 * motor.instantaneous_current_a,
+        note="uncalibrated: App. B offsets, catalogue Kt, App. B phase order/offset (assumed)")
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """Result of one call; every array has the sample shape ``(...)`` (currents ``(..., 3)``)."""
+    torque_nm: np.ndarray
+    currents_a: np.ndarray
+    """Offset-, gain- and flow-corrected phase currents (A)."""
+    residual_a: np.ndarray
+    """KCL residual i_a + i_b + i_c before the flow correction (A)."""
+    fault: np.ndarray
+    """Bit mask of FAULT_* (uint8); 0 = healthy."""
+
+    @property
+    def healthy(self) -> np.ndarray:
+        return self.fault == 0
+
+
+def flow_correct(currents_a: np.ndarray) -> np.ndarray:
+    """(A.i): share the current-sum residual F among the phases in proportion to |i_p|.
+
+    The result sums to zero; balanced currents are returned unchanged (F = 0). When F* = Σ|i_p| is
+    zero all currents are zero and there is nothing to correct: the guard returns them as they are.
+    """
+    i = np.asarray(currents_a, dtype=float)
+    mag = np.abs(i)
+    f = i.sum(axis=-1, keepdims=True)
+    f_star = mag.sum(axis=-1, keepdims=True)
+    ratio = np.divide(f, f_star, out=np.zeros_like(f), where=f_star > 0.0)
+    return i - ratio * mag
+
+
+def torque_weights(electrical_angle_rad: np.ndarray) -> np.ndarray:
+    """sin(θ_e + φ_p) for p = a, b, c, shape (..., 3)."""
+    return np.sin(np.asarray(electrical_angle_rad, dtype=float)[..., None] + PHASE_SHIFTS_RAD)
+
+
+def ripple_factor(ripple: tuple[RippleTerm, ...], rotor_angle_rad: np.ndarray) -> np.ndarray:
+    """1 + Σ a cos(n θ + ψ) (dimensionless)."""
+    theta = np.asarray(rotor_angle_rad, dtype=float)
+    out = np.ones_like(theta)
+    for h in ripple:
+        out = out + h.amplitude * np.cos(h.per_revolution * theta + h.phase_rad)
+    return out
+
+
+class TorqueEstimator:
+    """Vectorised torque estimate for one joint: any sample shape, one call."""
+
+    def __init__(self, calibration: Calibration, sensors: SensorSpec, *,
+                 flow_correction: bool = True, ripple_compensation: bool = True):
+        """``flow_correction=False`` reproduces the App. B listing, which omits (A.i) (REFERENCE §3B-10);
+        ``ripple_compensation=False`` is the "without correction" estimate of fig. 7-8."""
+        self.calibration = calibration
+        self.sensors = sensors
+        self.flow_correction = flow_correction
+        self.ripple_compensation = ripple_compensation
+        c = calibration
+        # Per-phase amperes per volt after offset removal, folded once so a sample costs one multiply.
+        self._amps_per_v = np.asarray(c.gain_corrections) / sensors.current_sense_v_per_a
+        self._offsets_v = np.asarray(c.offsets_v)
+        self._full_scale = (1 << sensors.adc_bits) - 1
+
+    def volts(self, adc_counts: np.ndarray) -> np.ndarray:
+        """App. B conversion V = (N - 2048)/204.8, shape (..., 3)."""
+        s = self.sensors
+        return (np.asarray(adc_counts, dtype=float) - s.adc_zero_count) / s.adc_counts_per_v
+
+    def currents_a(self, adc_counts: np.ndarray) -> np.ndarray:
+        """Offset- and gain-corrected phase currents (A) before the flow correction."""
+        return (self.volts(adc_counts) - self._offsets_v) * self._amps_per_v
+
+    def electrical_angle_rad(self, rotor_angle_rad: np.ndarray) -> np.ndarray:
+        c = self.calibration
+        return c.phase_order * c.pole_pairs * np.asarray(rotor_angle_rad, dtype=float) + c.commutation_offset_rad
+
+    def estimate(self, adc_counts: np.ndarray, rotor_angle_rad: np.ndarray) -> Estimate:
+        """Torque (Nm) from ADC counts (..., 3) and the rotor angle (...) in rad."""
+        counts = np.asarray(adc_counts, dtype=float)
+        theta = np.asarray(rotor_angle_rad, dtype=float)
+        if counts.shape[-1:] != (3,) or counts.shape[:-1] != theta.shape:
+            raise ValueError(f"adc_counts must have shape (..., 3) matching rotor angle {theta.shape}, "
+                             f"got {counts.shape}")
+        c = self.calibration
+        bad = ~(np.isfinite(counts).all(axis=-1) & np.isfinite(theta))
+        if bad.any():
+            LOG.error("torque estimator %s: %d of %d samples have non-finite currents or angle; "
+                      "returned as 0 Nm, flagged", c.joint, int(bad.sum()), bad.size)
+            counts = np.where(bad[..., None], float(self.sensors.adc_zero_count), counts)
+            theta = np.where(bad, 0.0, theta)
+        saturated = ((counts <= 0.0) | (counts >= self._full_scale)).any(axis=-1)
+        raw = self.currents_a(counts)
+        residual = raw.sum(axis=-1)
+        currents = flow_correct(raw) if self.flow_correction else raw
+        s = np.einsum("...p,...p->...", currents, torque_weights(self.electrical_angle_rad(theta)))
+        kt = np.where(s >= 0.0, c.kt_positive_nm_per_a, c.kt_negative_nm_per_a)
+        torque = kt / THREE_PHASE_FACTOR * s
+        if self.ripple_compensation:
+            torque = torque * ripple_factor(c.ripple, theta)
+        fault = (np.where(bad, FAULT_NONFINITE, 0)
+                 | np.where(~bad & (np.abs(residual) > c.residual_threshold_a), FAULT_RESIDUAL, 0)
+                 | np.where(~bad & saturated, FAULT_SATURATED, 0)).astype(np.uint8)
+        torque = np.where(bad, 0.0, torque)
+        currents = np.where(bad[..., None], 0.0, currents)
+        residual = np.where(bad, 0.0, residual)
+        return Estimate(torque, currents, residual, fault)
+
+
+# --- YAML persistence ------------------------------------------------------------------------------
+
+_FIELDS = ("motor", "pole_pairs", "offsets_v", "gain_corrections", "phase_order", "commutation_offset_rad",
+           "kt_positive_nm_per_a", "kt_negative_nm_per_a", "ripple", "residual_threshold_a", "note")
+_RIPPLE_FIELDS = ("per_revolution", "amplitude", "phase_rad")
+
+
+def _number(value: Any, source: str, name: str, *, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CalibrationError(source, name, f"must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise CalibrationError(source, name, f"must be finite, got {value}")
+    if positive and value <= 0.0:
+        raise CalibrationError(source, name, f"must be > 0, got {value}")
+    return value
+
+
+def _integer(value: Any, source: str, name: str, *, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise CalibrationError(source, name, f"must be an integer, got {value!r}")
+    if value < minimum:
+        raise CalibrationError(source, name, f"must be >= {minimum}, got {value}")
+    return value
+
+
+def _triple(value: Any, source: str, name: str, *, positive: bool = False) -> tuple[float, float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise CalibrationError(source, name, f"must be a list of 3 numbers (phases a, b, c), got {value!r}")
+    return tuple(_number(v, source, f"{name}[{i}]", positive=positive) for i, v in enumerate(value))
+
+
+def _validate(c: Calibration, source: str) -> None:
+    """Type- and range-check a Calibration (also used for objects built in code)."""
+    p = f"joints.{c.joint}"
+    if not isinstance(c.joint, str) or not c.joint:
+        raise CalibrationError(source, "joints", f"joint name must be a non-empty string, got {c.joint!r}")
+    if not isinstance(c.motor, str):
+        raise CalibrationError(source, f"{p}.motor", f"must be a string, got {c.motor!r}")
+    _integer(c.pole_pairs, source, f"{p}.pole_pairs", minimum=1)
+    _triple(c.offsets_v, source, f"{p}.offsets_v")
+    _triple(c.gain_corrections, source, f"{p}.gain_corrections", positive=True)
+    if isinstance(c.phase_order, bool) or not isinstance(c.phase_order, int) or c.phase_order not in (1, -1):
+        raise CalibrationError(source, f"{p}.phase_order", f"must be 1 or -1, got {c.phase_order!r}")
+    _number(c.commutation_offset_rad, source, f"{p}.commutation_offset_rad")
+    _number(c.kt_positive_nm_per_a, source, f"{p}.kt_positive_nm_per_a", positive=True)
+    _number(c.kt_negative_nm_per_a, source, f"{p}.kt_negative_nm_per_a", positive=True)
+    _number(c.residual_threshold_a, source, f"{p}.residual_threshold_a", positive=True)
+    if not isinstance(c.ripple, tuple) or not all(isinstance(h, RippleTerm) for h in c.ripple):
+        raise CalibrationError(source, f"{p}.ripple", "must be a tuple of RippleTerm")
+    for k, h in enumerate(c.ripple):
+        _integer(h.per_revolution, source, f"{p}.ripple[{k}].per_revolution", minimum=1)
+        a = _number(h.amplitude, source, f"{p}.ripple[{k}].amplitude")
+        if not 0.0 <= a < 0.5:
+            raise CalibrationError(source, f"{p}.ripple[{k}].amplitude", f"must be in [0, 0.5), got {a}")
+        _number(h.phase_rad, source, f"{p}.ripple[{k}].phase_rad")
+    if not isinstance(c.note, str):
+        raise CalibrationError(source, f"{p}.note", f"must be a string, got {c.note!r}")
+
+
+def _from_mapping(joint: str, data: Any, source: str) -> Calibration:
+    p = f"joints.{joint}"
+    if not isinstance(data, Mapping):
+        raise CalibrationError(source, p, "must be a mapping")
+    extra = sorted(set(data) - set(_FIELDS))
+    if extra:
+        raise CalibrationError(source, f"{p}.{extra[0]}", f"unknown field (allowed: {', '.join(_FIELDS)})")
+    missing = [k for k in _FIELDS if k not in data and k != "note"]
+    if missing:
+        raise CalibrationError(source, f"{p}.{missing[0]}", "missing")
+    ripple_raw = data["ripple"]
+    if not isinstance(ripple_raw, list):
+        raise CalibrationError(source, f"{p}.ripple", f"must be a list of harmonics, got {ripple_raw!r}")
+    ripple = []
+    for k, h in enumerate(ripple_raw):
+        hp = f"{p}.ripple[{k}]"
+        if not isinstance(h, Mapping):
+            raise CalibrationError(source, hp, f"must be a mapping, got {h!r}")
+        for key in _RIPPLE_FIELDS:
+            if key not in h:
+                raise CalibrationError(source, f"{hp}.{key}", "missing")
+        extra = sorted(set(h) - set(_RIPPLE_FIELDS))
+        if extra:
+            raise CalibrationError(source, f"{hp}.{extra[0]}", "unknown field")
+        ripple.append(RippleTerm(_integer(h["per_revolution"], source, f"{hp}.per_revolution", minimum=1),
+                                 _number(h["amplitude"], source, f"{hp}.amplitude"),
+                                 _number(h["phase_rad"], source, f"{hp}.phase_rad")))
+    try:
+        return Calibration(
+            joint=joint, motor=data["motor"], pole_pairs=data["pole_pairs"],
+            offsets_v=_triple(data["offsets_v"], source, f"{p}.offsets_v"),
+            gain_corrections=_triple(data["gain_corrections"], source, f"{p}.gain_corrections"),
+            phase_order=data["phase_order"], commutation_offset_rad=data["commutation_offset_rad"],
+            kt_positive_nm_per_a=data["kt_positive_nm_per_a"], kt_negative_nm_per_a=data["kt_negative_nm_per_a"],
+            ripple=tuple(ripple), residual_threshold_a=data["residual_threshold_a"], note=data.get("note", ""))
+    except CalibrationError as exc:
+        # The dataclass validates itself without knowing the file; name the file here.
+        raise CalibrationError(source, exc.field, exc.problem) from None
+
+
+def load_calibrations(path: str | Path) -> dict[str, Calibration]:
+    """Read a calibration file (one entry per joint); every field is checked."""
+    source = str(path)
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise CalibrationError(source, "<file>", f"cannot read: {exc.strerror}") from exc
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise CalibrationError(source, "<file>", f"malformed YAML: {exc}") from exc
+    if not isinstance(data, Mapping):
+        raise CalibrationError(source, "<file>", "top level must be a mapping")
+    if data.get("format") != FORMAT_TAG:
+        raise CalibrationError(source, "format", f"must be {FORMAT_TAG!r}, got {data.get('format')!r}")
+    joints = data.get("joints")
+    if not isinstance(joints, Mapping) or not joints:
+        raise CalibrationError(source, "joints", "must be a non-empty mapping of joint name -> calibration")
+    return {str(j): _from_mapping(str(j), v, source) for j, v in joints.items()}
+
+
+def save_calibrations(path: str | Path, calibrations: Mapping[str, Calibration]) -> None:
+    """Write calibrations so that ``load_calibrations`` returns them exactly (floats round-trip)."""
+    joints = {}
+    for name, c in calibrations.items():
+        if name != c.joint:
+            raise ValueError(f"key {name!r} does not match calibration joint {c.joint!r}")
+        joints[name] = {
+            "motor": c.motor, "pole_pairs": c.pole_pairs,
+            "offsets_v": [float(v) for v in c.offsets_v],
+            "gain_corrections": [float(v) for v in c.gain_corrections],
+            "phase_order": int(c.phase_order),
+            "commutation_offset_rad": float(c.commutation_offset_rad),
+            "kt_positive_nm_per_a": float(c.kt_positive_nm_per_a),
+            "kt_negative_nm_per_a": float(c.kt_negative_nm_per_a),
+            "ripple": [{"per_revolution": int(h.per_revolution), "amplitude": float(h.amplitude),
+                        "phase_rad": float(h.phase_rad)} for h in c.ripple],
+            "residual_threshold_a": float(c.residual_threshold_a),
+            "note": c.note,
+        }
+    Path(path).write_text(yaml.safe_dump({"format": FORMAT_TAG, "joints": joints}, sort_keys=False))
