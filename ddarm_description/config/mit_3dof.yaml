@@ -19,7 +19,7 @@ joints:
   joint3: {lower_deg: -80.0, upper_deg: 60.0, motor: bl25, motor_lateral_m: 0.30}
 # alpha3 - alpha2 (forearm relative to the lower arm), kept away from the parallelogram's
 # folded singularities and from forearm/lower-arm contact.
-relative_limits_deg: [-160.0, -20.0]
+relative_limits_deg: [-150.0, -30.0]
 
 links:
   link1:   # turntable and shoulder housing, without the motors

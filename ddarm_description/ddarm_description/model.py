@@ -25,6 +25,7 @@ from .motors import MotorCatalogue, load_catalogue
 from .params import ArmParameters, load_arm_parameters
 
 _COMPLEX_STEP = 1e-30
+PAYLOAD_RADIUS_M = 0.02
 
 
 @dataclass(frozen=True)
@@ -66,8 +67,12 @@ def _shell_inertia(mass: float, outer_radius: float, length: float) -> np.ndarra
 class ArmModel:
     """Model math of one parameter set. All methods take joint vectors in rad (and rad/s)."""
 
-    def __init__(self, params: ArmParameters, catalogue: MotorCatalogue | None = None):
+    def __init__(self, params: ArmParameters, catalogue: MotorCatalogue | None = None,
+                 payload_kg: float = 0.0):
+        if not math.isfinite(payload_kg) or payload_kg < 0.0:
+            raise ValueError(f"payload mass must be finite and >= 0 kg, got {payload_kg}")
         self.params = params
+        self.payload_kg = float(payload_kg)
         self.catalogue = catalogue if catalogue is not None else load_catalogue()
         self.n = len(params.joints)
         self.joint_names = params.joint_names
@@ -84,8 +89,9 @@ class ArmModel:
                 self.catalogue.motor(j.motor)
 
     @classmethod
-    def from_params(cls, params: ArmParameters, catalogue: MotorCatalogue | None = None) -> "ArmModel":
-        return cls(params, catalogue)
+    def from_params(cls, params: ArmParameters, catalogue: MotorCatalogue | None = None,
+                    payload_kg: float = 0.0) -> "ArmModel":
+        return cls(params, catalogue, payload_kg)
 
     @property
     def name(self) -> str:
@@ -152,7 +158,13 @@ class ArmModel:
                 continue  # without a turntable the stators sit on the ground
             bodies.append(Body(f"{joint.name}_stator", base_link, motor.stator_mass_kg, (), offset, None,
                                _shell_inertia(motor.stator_mass_kg, 0.5 * motor.diameter_m, motor.axial_length_m)))
-        return bodies, tip_terms, (0.0, tip_lateral, h)
+        tip_offset = (0.0, tip_lateral, h)
+        if self.payload_kg > 0.0:
+            # a compact payload fixed at the tip, turning with the distal link: a 2 cm solid sphere
+            sphere = 0.4 * self.payload_kg * PAYLOAD_RADIUS_M ** 2
+            bodies.append(Body("payload", "tip", self.payload_kg, tuple(tip_terms), tip_offset, 1,
+                               np.eye(3) * sphere))
+        return bodies, tip_terms, tip_offset
 
     # ------------------------------------------------------------ kinematics
     def _split(self, q):
@@ -374,6 +386,8 @@ class ArmModel:
         return solutions
 
 
-def load_arm(name_or_path: str | Path, catalogue: MotorCatalogue | None = None) -> ArmModel:
-    """Load a parameter set by name (see ``list_arms()``) or YAML path into an ArmModel."""
-    return ArmModel(load_arm_parameters(name_or_path), catalogue)
+def load_arm(name_or_path: str | Path, catalogue: MotorCatalogue | None = None,
+             payload_kg: float = 0.0) -> ArmModel:
+    """Load a parameter set by name (see ``list_arms()``) or YAML path into an ArmModel,
+    optionally with a point payload (kg) at the tip."""
+    return ArmModel(load_arm_parameters(name_or_path), catalogue, payload_kg)

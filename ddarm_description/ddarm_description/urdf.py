@@ -42,6 +42,14 @@ class UrdfModel:
     loop_closures: tuple[LoopClosure, ...]
     actuated_joints: tuple[str, ...]   # URDF joint names, in the arm's joint order
     tip_link: str
+    tip_parent: str                      # the moving link the tip is fixed to
+    tip_xyz: tuple[float, float, float]  # the tip in tip_parent's frame (m)
+    joint_map: dict[str, tuple[float, ...]]   # URDF joint angle = coefficients · q, every revolute joint
+
+    def joint_positions(self, q) -> dict[str, float]:
+        """Angles of every revolute URDF joint (actuated and passive) on the closed chain at q."""
+        q = np.asarray(q, float)
+        return {name: float(np.dot(c, q)) for name, c in self.joint_map.items()}
 
     def write(self, path: str | Path) -> Path:
         path = Path(path)
@@ -91,8 +99,24 @@ class _Builder:
         return '<?xml version="1.0"?>\n' + ET.tostring(self.robot, encoding="unicode") + "\n"
 
 
-def generate_urdf(arm: ArmModel) -> UrdfModel:
-    """Build the URDF of an arm model (frames: see the module docstring of ``model``)."""
+def combined_inertial(masses, coms, inertias) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass, mass centre and inertia about it of rigidly joined bodies (inertias in one frame)."""
+    mass = float(sum(masses))
+    com = sum(m * np.asarray(c, float) for m, c in zip(masses, coms)) / mass
+    inertia = np.zeros((3, 3))
+    for m, c, i in zip(masses, coms, inertias):
+        r = np.asarray(c, float) - com
+        inertia += np.asarray(i) + m * (r @ r * np.eye(3) - np.outer(r, r))
+    return mass, com, inertia
+
+
+def generate_urdf(arm: ArmModel, merge_fixed: bool = False) -> UrdfModel:
+    """Build the URDF of an arm model (frames: see the module docstring of ``model``).
+
+    With ``merge_fixed`` every body is folded into the inertial of the moving link that carries
+    it (parallel-axis theorem), so the file has one link per moving part: half the step cost in
+    PyBullet, whose own URDF_MERGE_FIXED_LINKS drops the parallel-axis terms.
+    """
     p = arm.params
     b = _Builder(p.name)
     pitch_axis = (0.0, -1.0, 0.0)          # a positive planar angle turns x towards z
@@ -151,13 +175,19 @@ def generate_urdf(arm: ArmModel) -> UrdfModel:
         return arm._r0.T @ arm.body_pose(body, q0)[1] - origin[carrier]
 
     def add_link(name):
-        own = bodies.get(name)
-        if own is not None:
-            b.link(name, own.mass_kg, com_in(own, name), own.inertia_kg_m2)
+        own = [bodies[name]] if name in bodies else []
+        if merge_fixed:
+            own += [body for body in arm.bodies if body.link == name and body.name != name]
+        if own:
+            mass, com, inertia = combined_inertial([o.mass_kg for o in own], [com_in(o, name) for o in own],
+                                                   [o.inertia_kg_m2 for o in own])
+            b.link(name, mass, com, inertia)
         else:  # a transmission link of the belt equivalent, or a massless frame
             b.link(name, TRANSMISSION_MASS_KG, (0.0, 0.0, 0.0), np.eye(3) * 1e-7)
 
     def add_carried(carrier):
+        if merge_fixed:
+            return
         for body in arm.bodies:
             if body.link == carrier and body.name != carrier:
                 b.link(body.name, body.mass_kg, com_in(body, carrier), body.inertia_kg_m2)
@@ -181,11 +211,45 @@ def generate_urdf(arm: ArmModel) -> UrdfModel:
         if is_actuated:
             actuated.append(joint)
         add_carried(name)
-    b.link("tip")
-    b.joint("tip_mount", "fixed", tip_parent, "tip", xyz=tip_xyz)
+    payload = next((body for body in arm.bodies if body.name == "payload"), None)
+    if merge_fixed and payload is not None:
+        # fold the payload into the tip's carrier: rebuild that link's inertial with it
+        carrier = b.robot.find(f"link[@name='{tip_parent}']")
+        b.robot.remove(carrier)
+        b.links.discard(tip_parent)
+        parts = [bd for bd in arm.bodies if bd.link == tip_parent or bd.name in (tip_parent, "payload")]
+        mass, com, inertia = combined_inertial([o.mass_kg for o in parts], [com_in(o, tip_parent) for o in parts],
+                                               [o.inertia_kg_m2 for o in parts])
+        b.link(tip_parent, mass, com, inertia)
+    if not merge_fixed:   # a merged file keeps only moving links; the tip is tip_parent + tip_xyz
+        if payload is None:
+            b.link("tip")
+        else:
+            b.link("tip", payload.mass_kg, (0.0, 0.0, 0.0), payload.inertia_kg_m2)
+        b.joint("tip_mount", "fixed", tip_parent, "tip", xyz=tip_xyz)
     for closure in closures:
         b.loop(closure)
-    return UrdfModel(b.xml(), tuple(closures), tuple(actuated), "tip")
+    return UrdfModel(b.xml(), tuple(closures), tuple(actuated), "tip", tip_parent, tuple(tip_xyz),
+                     _joint_map(arm, actuated))
+
+
+def _joint_map(arm: ArmModel, actuated: list[str]) -> dict[str, tuple[float, ...]]:
+    """Each revolute joint's angle as a linear function of the arm's joint vector."""
+    n, first = arm.n, 1 if arm.params.base_yaw else 0
+    theta = np.zeros((2, n))
+    theta[:, first:] = arm.link_angle_matrix        # absolute planar angles θ = T q
+    out = {}
+    if first:
+        out[actuated[0]] = tuple(np.eye(n)[0])
+    out[actuated[first]] = tuple(np.eye(n)[first])
+    out[actuated[first + 1]] = tuple(np.eye(n)[first + 1])
+    if arm.params.kind == "parallel_drive":
+        out["crank_pin"] = tuple(theta[0] - theta[1])
+        out["elbow"] = tuple(theta[1] - theta[0])
+    elif arm.params.kind == "belt_2r":
+        out["belt_pin"] = tuple(theta[0] - theta[1])
+        out["elbow"] = tuple(theta[1] - theta[0])
+    return out
 
 
 def parse_loop_closures(urdf_text: str) -> tuple[LoopClosure, ...]:

@@ -29,13 +29,7 @@ def _load(arm, tmp_path, client):
 
 def _pose(arm, model, body, joints, q, client):
     """Set actuated and passive joints consistently with the closed loop."""
-    values = dict(zip(model.actuated_joints, q))
-    theta_a, theta_b = (arm._transform @ (q[1:] if arm.params.base_yaw else q))
-    if arm.params.kind == "parallel_drive":
-        values.update(crank_pin=theta_a - theta_b, elbow=theta_b - theta_a)
-    elif arm.params.kind == "belt_2r":
-        values.update(belt_pin=theta_a - theta_b, elbow=theta_b - theta_a, joint2=theta_b)
-    for name, value in values.items():
+    for name, value in model.joint_positions(q).items():
         pybullet.resetJointState(body, joints[name], value, physicsClientId=client)
 
 
@@ -81,3 +75,24 @@ def test_mit_urdf_has_rotors_on_motor_axes():
     assert set(rotors) == {"joint1_rotor", "joint2_rotor", "joint3_rotor"}
     assert rotors["joint2_rotor"].link == "link2" and rotors["joint3_rotor"].link == "link3"
     assert rotors["joint2_rotor"].inertia_kg_m2[1, 1] == pytest.approx(0.0256)
+
+
+def test_payload_is_a_tip_mass_in_model_and_urdf(tmp_path, physics):
+    plain, loaded = load_arm("mit_3dof"), load_arm("mit_3dof", payload_kg=5.0)
+    q = np.radians([20.0, 70.0, -10.0])
+    jt = plain.tip_jacobian(q)
+    sphere = [b for b in loaded.bodies if b.name == "payload"][0].inertia_kg_m2[0, 0]
+    # point mass m Jᵀ J, plus the sphere's moment on the yaw and on the forearm's pitch (joint3)
+    np.testing.assert_allclose(loaded.inertia_matrix(q) - plain.inertia_matrix(q) - 5.0 * jt.T @ jt,
+                               np.diag([sphere, 0.0, sphere]), atol=1e-12)
+    assert loaded.gravity_torque(q)[1] > plain.gravity_torque(q)[1]
+    model, body, joints, links = _load(loaded, tmp_path, physics)
+    assert pybullet.getDynamicsInfo(body, links["tip"], physicsClientId=physics)[0] == pytest.approx(5.0)
+    _pose(loaded, model, body, joints, q, physics)
+    com = pybullet.getLinkState(body, links["tip"], computeForwardKinematics=True, physicsClientId=physics)[0]
+    np.testing.assert_allclose(com, loaded.tip_position(q), atol=1e-7)
+
+
+def test_negative_payload_rejected():
+    with pytest.raises(ValueError, match="payload"):
+        load_arm("mit_3dof", payload_kg=-1.0)
