@@ -18,6 +18,7 @@ motors:
     rotor_mass_kg: 6.0                  # chosen: ~30 % of the motor mass
     axial_length_m: 0.10                # chosen
     stator_slots: 60                    # chosen: integral slot (2 per pole), slot ripple at 60/rev
+    brake_holding_torque_nm: 198.0      # chosen: the continuous torque (kt x continuous current)
     torque_ripple:                      # chosen: Kt(theta) = Kt0 (1 + sum a cos(n theta + phi))
       - {per_revolution: 30, amplitude: 0.035, phase_rad: 0.4}   # pole ripple
       - {per_revolution: 60, amplitude: 0.025, phase_rad: 1.1}   # slot ripple
@@ -42,6 +43,7 @@ motors:
     rotor_mass_kg: 4.0                  # chosen
     axial_length_m: 0.09                # chosen
     stator_slots: 36                    # chosen: 2 slots per pole, slot ripple at 36/rev
+    brake_holding_torque_nm: 76.7       # chosen: the continuous torque
     torque_ripple:
       - {per_revolution: 18, amplitude: 0.04, phase_rad: 0.3}    # pole ripple
       - {per_revolution: 36, amplitude: 0.03, phase_rad: 1.7}    # slot ripple
@@ -69,6 +71,7 @@ sensors:
   tach_gain_v_per_rad_s: 2.2            # seed
   tach_ripple_fraction: 0.008           # seed says < 1 %
   tach_noise_v_rms: 0.002               # chosen
+  tach_ripple_per_revolution: 41        # chosen: commutator segments of the pancake DC tach
   shunt_ohm: 0.01                       # seed, §7.5.1
   isolation_gain_v_per_v: 30.0          # chosen: 30 A through 0.01 ohm -> 9 V, inside the ADC range
   isolation_offsets_v: [-0.135, -0.179, -0.193]   # seed, App. B (phases A, B, C)

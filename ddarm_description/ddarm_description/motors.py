@@ -60,6 +60,7 @@ class MotorSpec:
     rotor_mass_kg: float
     axial_length_m: float
     stator_slots: int
+    brake_holding_torque_nm: float
     torque_ripple: tuple[RippleHarmonic, ...]
     thermal: ThermalSpec
 
@@ -135,6 +136,7 @@ class SensorSpec:
     tach_gain_v_per_rad_s: float
     tach_ripple_fraction: float
     tach_noise_v_rms: float
+    tach_ripple_per_revolution: int
     shunt_ohm: float
     isolation_gain_v_per_v: float
     isolation_offsets_v: tuple[float, float, float]
@@ -290,6 +292,7 @@ def _motor(name: str, f: Fields) -> MotorSpec:
         rotor_mass_kg=f.number("rotor_mass_kg", positive=True),
         axial_length_m=f.number("axial_length_m", positive=True),
         stator_slots=f.integer("stator_slots", minimum=3),
+        brake_holding_torque_nm=f.number("brake_holding_torque_nm", positive=True),
         torque_ripple=tuple(harmonics), thermal=thermal)
     if spec.rotor_mass_kg >= spec.mass_kg:
         raise f.error("rotor_mass_kg", "must be less than mass_kg")
@@ -319,6 +322,7 @@ def load_catalogue(path: str | Path | None = None) -> MotorCatalogue:
         tach_gain_v_per_rad_s=s.number("tach_gain_v_per_rad_s", positive=True),
         tach_ripple_fraction=s.number("tach_ripple_fraction", minimum=0.0, maximum=0.5),
         tach_noise_v_rms=s.number("tach_noise_v_rms", nonnegative=True),
+        tach_ripple_per_revolution=s.integer("tach_ripple_per_revolution", minimum=1),
         shunt_ohm=s.number("shunt_ohm", positive=True),
         isolation_gain_v_per_v=s.number("isolation_gain_v_per_v", positive=True),
         isolation_offsets_v=s.numbers("isolation_offsets_v", 3),

@@ -113,10 +113,11 @@ class Mechanism:
         rel = self.arm.params.relative_limits_rad
         self._relative_limits = rel
         # generalised direction of the relative (forearm vs upper arm) angle in joint space
-        self._relative_row = np.array(self.urdf.joint_map["elbow"]) if "elbow" in self.urdf.joint_map else None
+        self._relative_row = self.urdf.joint_map.get("elbow")
+        self._lower, self._upper = self.arm.lower.tolist(), self.arm.upper.tolist()
         self._elbow = self._joint_index.get("elbow")
         self._torque_joints = self.actuated + ([self._elbow] if self._elbow is not None else [])
-        self._q, self._qd = self.state()
+        self._q, self._qd = (v.tolist() for v in self.state())
 
     def _in_com_frame(self, link: int, xyz) -> list[float]:
         """A point given in the URDF link frame, expressed in PyBullet's COM frame of that link."""
@@ -137,7 +138,7 @@ class Mechanism:
         for name, angle in angles.items():
             pybullet.resetJointState(self.body, self._joint_index[name], angle, rates[name],
                                      physicsClientId=self.client)
-        self._q, self._qd = self.state()
+        self._q, self._qd = (v.tolist() for v in self.state())
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions (rad) and velocities (rad/s) of the actuated joints."""
@@ -154,35 +155,30 @@ class Mechanism:
                                       physicsClientId=self.client)
         return np.array(pybullet.multiplyTransforms(state[4], state[5], list(self.urdf.tip_xyz), [0, 0, 0, 1])[0])
 
-    def _stop(self, over, rate):
+    def _stop(self, over: float, rate: float) -> float:
         """Spring-damper bumper torque; damping only while moving further in, so it never pulls."""
-        k, c = self.config.stop_stiffness_nm_per_rad, self.config.stop_damping_nm_s_per_rad
-        return -k * over - c * np.where(over * rate > 0.0, rate, 0.0)
+        torque = -self.config.stop_stiffness_nm_per_rad * over
+        if over * rate > 0.0:
+            torque -= self.config.stop_damping_nm_s_per_rad * rate
+        return torque
 
-    def stop_torques(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """End-stop torques (Nm) on the actuated joints."""
-        over = np.minimum(q - self.arm.lower, 0.0) + np.maximum(q - self.arm.upper, 0.0)
-        return self._stop(over, qd)
+    def stop_torques(self, q, qd) -> list[float]:
+        """End-stop torques (Nm) on the actuated joints; plain floats, as this runs every step."""
+        out = []
+        for angle, rate, lo, hi in zip(q, qd, self._lower, self._upper):
+            over = angle - lo if angle < lo else (angle - hi if angle > hi else 0.0)
+            out.append(self._stop(over, rate) if over else 0.0)
+        return out
 
-    def elbow_stop_torque(self, q: np.ndarray, qd: np.ndarray) -> float:
+    def elbow_stop_torque(self, q, qd) -> float:
         """Torque (Nm) of the bumper between forearm and upper arm, applied at the elbow pin itself:
         applied at the motors instead, it would have to pass through the loop's pin."""
         if self._relative_row is None or self._relative_limits is None:
             return 0.0
-        rel, rel_rate = float(self._relative_row @ q), float(self._relative_row @ qd)
+        rel = sum(c * a for c, a in zip(self._relative_row, q))
         lo, hi = self._relative_limits
-        return float(self._stop(min(rel - lo, 0.0) + max(rel - hi, 0.0), rel_rate))
-
-    def loop_closure_error_m(self) -> float:
-        """Largest distance between the two halves of a cut pin (m); 0 for a serial arm."""
-        worst = 0.0
-        for _, parent, child, parent_xyz, child_xyz in self._closures:
-            points = []
-            for link, xyz in ((parent, parent_xyz), (child, child_xyz)):
-                s = pybullet.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=self.client)
-                points.append(pybullet.multiplyTransforms(s[4], s[5], list(xyz), [0, 0, 0, 1])[0])
-            worst = max(worst, float(np.linalg.norm(np.subtract(points[0], points[1]))))
-        return worst
+        over = rel - lo if rel < lo else (rel - hi if rel > hi else 0.0)
+        return self._stop(over, sum(c * a for c, a in zip(self._relative_row, qd))) if over else 0.0
 
     # ------------------------------------------------------------------ inputs
     def set_locked(self, joint: int, locked: bool) -> None:
@@ -193,12 +189,13 @@ class Mechanism:
                                        force=self.config.fixture_max_torque_nm if locked else 0.0,
                                        physicsClientId=self.client)
 
-    def step(self, joint_torques, tip_force_n=None) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, joint_torques, tip_force_n=None) -> tuple[list[float], list[float]]:
         """Advance one physics step with motor torques (Nm) on the actuated joints (end-stop
         torques are added here) and an optional force (N, world frame) at the tip.
-        Returns the joint positions (rad) and velocities (rad/s) after the step."""
+        Returns the joint positions (rad) and velocities (rad/s) after the step, as lists: this
+        is the inner loop, where numpy's per-call cost on 3-vectors dominates."""
         q, qd = self._q, self._qd
-        torques = (np.asarray(joint_torques, float) + self.stop_torques(q, qd)).tolist()
+        torques = [float(a) + b for a, b in zip(joint_torques, self.stop_torques(q, qd))]
         if self._elbow is not None:
             torques.append(self.elbow_stop_torque(q, qd))
         pybullet.setJointMotorControlArray(self.body, self._torque_joints, pybullet.TORQUE_CONTROL,
@@ -207,7 +204,8 @@ class Mechanism:
             pybullet.applyExternalForce(self.body, self._tip_parent, list(tip_force_n), self.tip_position().tolist(),
                                         pybullet.WORLD_FRAME, physicsClientId=self.client)
         pybullet.stepSimulation(physicsClientId=self.client)
-        self._q, self._qd = self.state()
+        states = pybullet.getJointStates(self.body, self.actuated, physicsClientId=self.client)
+        self._q, self._qd = [s[0] for s in states], [s[1] for s in states]
         return self._q, self._qd
 
     def close(self) -> None:
