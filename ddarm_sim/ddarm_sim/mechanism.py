@@ -180,6 +180,17 @@ class Mechanism:
         over = rel - lo if rel < lo else (rel - hi if rel > hi else 0.0)
         return self._stop(over, sum(c * a for c, a in zip(self._relative_row, qd))) if over else 0.0
 
+    def loop_closure_error_m(self) -> float:
+        """Largest distance between the two halves of a cut pin (m); 0 for a serial arm."""
+        worst = 0.0
+        for _, parent, child, parent_xyz, child_xyz in self._closures:
+            points = []
+            for link, xyz in ((parent, parent_xyz), (child, child_xyz)):
+                s = pybullet.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=self.client)
+                points.append(pybullet.multiplyTransforms(s[4], s[5], list(xyz), [0, 0, 0, 1])[0])
+            worst = max(worst, float(np.linalg.norm(np.subtract(points[0], points[1]))))
+        return worst
+
     # ------------------------------------------------------------------ inputs
     def set_locked(self, joint: int, locked: bool) -> None:
         """Calibration fixture: hold a joint at zero speed with up to ``fixture_max_torque_nm``."""

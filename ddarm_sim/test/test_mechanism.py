@@ -32,7 +32,7 @@ def test_acceleration_from_rest_matches_model(arm, mechanism, q_deg, joint, torq
     steps = 5
     for _ in range(steps):
         _, qd = mechanism.step(tau)
-    measured = qd / (steps * mechanism.config.physics_dt_s)
+    measured = np.asarray(qd) / (steps * mechanism.config.physics_dt_s)
     expected = np.linalg.solve(arm.inertia_matrix(q), tau - arm.gravity_torque(q))
     assert np.max(np.abs(measured - expected)) <= 0.02 * np.max(np.abs(expected))
 
@@ -57,7 +57,7 @@ def test_payload_slows_the_arm_as_the_model_says():
         for _ in range(5):
             _, qd = m.step([0.0, 150.0, 0.0])
     expected = np.linalg.solve(loaded.inertia_matrix(q), np.array([0, 150.0, 0]) - loaded.gravity_torque(q))
-    measured = qd / (5 * 2e-4)
+    measured = np.asarray(qd) / (5 * 2e-4)
     assert np.max(np.abs(measured - expected)) <= 0.02 * np.max(np.abs(expected))
 
 
@@ -75,7 +75,7 @@ def test_loop_closure_holds_over_60_s_aggressive_run(arm, mechanism):
     for k in range(int(60.0 / dt)):
         t = k * dt
         tau = peak * np.sin(2 * np.pi * freqs * t + phases).sum(axis=1)
-        q, qd = mechanism.step(tau)
+        q, qd = (np.asarray(v) for v in mechanism.step(tau))
         if k % 20 == 0:
             worst = max(worst, mechanism.loop_closure_error_m())
             top_speed = max(top_speed, abs(qd[0]))
@@ -89,6 +89,7 @@ def test_end_stops_hold_without_exploding(arm, mechanism):
     mechanism.reset(np.radians([0, 150, 0]))
     for _ in range(5000):
         q, qd = mechanism.step([0.0, 230.0, 0.0])
+    q, qd = np.asarray(q), np.asarray(qd)
     assert np.all(np.isfinite(q)) and q[1] - arm.upper[1] < np.radians(1.0)
     assert abs(qd[1]) < 0.05
 
@@ -115,7 +116,7 @@ def test_tip_force_moves_the_tip(arm, mechanism):
     for _ in range(5):
         _, qd = mechanism.step(arm.gravity_torque(q), tip_force_n=[0.0, 0.0, -100.0])
     expected = np.linalg.solve(arm.inertia_matrix(q), arm.tip_jacobian(q).T @ np.array([0, 0, -100.0]))
-    np.testing.assert_allclose(qd / (5 * 2e-4), expected, rtol=0.02, atol=0.02 * np.abs(expected).max())
+    np.testing.assert_allclose(np.asarray(qd) / (5 * 2e-4), expected, rtol=0.02, atol=0.02 * np.abs(expected).max())
 
 
 def test_bad_inputs_rejected(arm, mechanism):
