@@ -32,11 +32,36 @@ def test_package_imports(name):
 
 
 def test_core_modules_do_not_import_rclpy():
-    """Core logic is pure Python + numpy; only node modules may import rclpy."""
+    """Core logic is pure Python + numpy; only node modules (``*_node.py``) and the shared
+    parameter adapter (``ros_parameters.py``) may import rclpy."""
     offenders = []
     for path in ROOT.glob("ddarm_*/ddarm_*/**/*.py"):
-        if path.stem.endswith("_node") or path.parent.name == "nodes":
+        if path.stem.endswith("_node") or path.stem == "ros_parameters":
             continue
         if re.search(r"^\s*(import|from)\s+rclpy", path.read_text(), re.M):
             offenders.append(str(path.relative_to(ROOT)))
     assert not offenders
+
+
+def test_declared_parameters_table_and_checks():
+    from dataclasses import dataclass
+
+    from ddarm_description.parameters import check_fields, declared, parameter_table_markdown, with_changes
+
+    @dataclass(frozen=True)
+    class Example:
+        gain: float = declared(1.0, "Nm/rad", "a gain", 0.0, 10.0)
+        offsets: tuple[float, ...] = declared((0.0, 0.0), "rad", "two offsets", -1.0, 1.0, length=2)
+        names: tuple[str, ...] = declared((), "", "joint names", choices=("joint1", "joint2"))
+        mode: str = declared("a", "", "mode", choices=("a", "b"), read_only=True)
+
+    ok = Example()
+    assert check_fields(ok) is None
+    assert "must be <= 10" in check_fields(with_changes(ok, gain=11.0))
+    assert "must be finite" in check_fields(with_changes(ok, gain=float("nan")))
+    assert "2 elements" in check_fields(with_changes(ok, offsets=[0.0]))
+    assert "must be one of" in check_fields(with_changes(ok, names=["joint9"]))
+    assert check_fields(with_changes(ok, names=["joint2"])) is None
+    table = parameter_table_markdown(Example)
+    assert "| `offsets` | float[] | [0, 0] | rad | [-1, 1] × 2 | two offsets |" in table
+    assert "(read-only after start-up)" in table

@@ -1,0 +1,218 @@
+"""Servo laws on the single-joint plant, parameter validation, input checks, modes."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ddarm_description import load_arm
+from ddarm_control.design import (CurrentLoop, closed_loop_polynomial, design_lag_s, pv_gains,
+                                  pva_gains)
+from ddarm_control.laws import JointServo, nominal_configuration
+from ddarm_control.params import Mode, ServoParameters, parameter_specs, parameter_table_markdown
+from ddarm_control.plant import SensorOptions, SingleJointPlant, run_closed_loop, step_response
+
+ARM = load_arm("mit_3dof")
+DOC = Path(__file__).resolve().parents[2] / "docs" / "CONTROL.md"
+# Linear-regime step: below e_lin = τ_clamp/K_p of the PVA law (≈0.8 mrad on joint2), 5 counts of
+# the resolver, so the resolver is not quantised here (the figures would be count artefacts);
+# tach ripple and noise are on.
+LINEAR_STEP_RAD = 5.0e-4
+TACH_ONLY = SensorOptions(quantise_resolver=False, tach_ripple=True, noise=True)
+
+
+def servo(joint="joint2", **changes) -> JointServo:
+    return JointServo(ServoParameters(joint=joint).with_changes(**changes), ARM)
+
+
+# ---------------------------------------------------------------- design rule
+@pytest.mark.parametrize("joint", ARM.joint_names)
+def test_design_places_the_stated_poles(joint):
+    s = servo(joint)
+    tau = s.tau_s
+    assert tau == pytest.approx(CurrentLoop.from_drive(s.drive).time_constant_s + 0.5e-3)
+    pva = np.roots(closed_loop_polynomial(pva_gains(tau, 1.0), tau))
+    np.testing.assert_allclose(pva.real, -1.0 / tau, rtol=1e-4)       # triple root: ~1e-5 spread
+    pv = np.sort_complex(np.roots(closed_loop_polynomial(pv_gains(tau), tau)))
+    np.testing.assert_allclose(np.abs(pv), 1.0 / (2.0 * tau), rtol=1e-9)
+    pair = pv[np.abs(pv.imag) > 0]
+    assert -pair[0].real / abs(pair[0]) == pytest.approx(0.5)
+
+
+def test_gain_schedule_follows_base_inertia():
+    s = servo("joint1")
+    kp_nominal = s.torque_gains_nm(Mode.POSITION_ACCEL)[0]
+    q = nominal_configuration(ARM).copy()
+    q[1], q[2] = math.radians(35.0), math.radians(-20.0)      # arm stretched out: larger h11
+    assert s.set_configuration(q) is None
+    ratio = ARM.inertia_matrix(q)[0, 0] / ARM.inertia_matrix(nominal_configuration(ARM))[0, 0]
+    assert ratio > 1.2
+    assert s.torque_gains_nm(Mode.POSITION_ACCEL)[0] == pytest.approx(kp_nominal * ratio)
+    unscheduled = servo("joint1", schedule_gains=False)
+    unscheduled.set_configuration(q)
+    assert unscheduled.torque_gains_nm(Mode.POSITION_ACCEL)[0] == pytest.approx(kp_nominal)
+    assert s.set_configuration([0.0, math.nan, 0.0]) is not None
+
+
+# ---------------------------------------------------------------- PV vs PVA (thesis fig. 7-5)
+@pytest.mark.parametrize("joint", ARM.joint_names)
+def test_pva_is_faster_and_better_damped_than_pv(joint):
+    pv, _ = step_response(joint, Mode.POSITION, LINEAR_STEP_RAD, sensors=TACH_ONLY)
+    pva, trace = step_response(joint, Mode.POSITION_ACCEL, LINEAR_STEP_RAD, sensors=TACH_ONLY)
+    # Design model: delay 4.28 τ vs 2.68 τ (ratio 0.63), overshoot 8.1 % vs 0, settling 13.3 τ vs
+    # 7.5 τ. Margins: delay is read on the 1 ms sample grid (±1 ms of ~12 ms), noise moves
+    # overshoot by < 1 point.
+    assert pva.delay_s <= 0.75 * pv.delay_s
+    assert pv.overshoot_fraction >= 0.05
+    assert pva.overshoot_fraction <= pv.overshoot_fraction - 0.04
+    assert pva.settling_s <= 0.75 * pv.settling_s
+    assert not trace.saturated.any()
+
+
+def test_large_step_with_full_sensors_settles():
+    # 0.2 rad: far beyond the linear regime (current clamp, bus-limited current slew); the braking
+    # curve must stop the joint without a limit cycle. Band 2 % = 42 resolver counts.
+    for mode in (Mode.POSITION, Mode.POSITION_ACCEL):
+        m, trace = step_response("joint2", mode, 0.2, duration_s=0.4)
+        assert trace.saturated.any()
+        assert m.overshoot_fraction < 0.05
+        assert m.settling_s < 0.2
+
+
+# ---------------------------------------------------------------- bumpless switching
+def _switch_run(bumpless_time_s: float):
+    s = servo("joint2", initial_mode="position", bumpless_time_s=bumpless_time_s)
+    q0 = nominal_configuration(ARM)[1]
+    plant = SingleJointPlant(s.drive, s.inertia_kg_m2, angle_rad=q0, sensors=TACH_ONLY,
+                             rng=np.random.default_rng(3))
+    amp, f = 0.002, 2.0           # in the linear regime of both laws
+    w = 2 * math.pi * f
+    ref = lambda t: (q0 + amp * math.sin(w * t), amp * w * math.cos(w * t), -amp * w * w * math.sin(w * t))
+    t_switch = 0.3
+    trace = run_closed_loop(s, plant, 0.6, ref, [(t_switch, Mode.POSITION_ACCEL), (0.45, Mode.POSITION)])
+    return trace, int(round(t_switch / 1e-3))
+
+
+def test_mode_switch_during_motion_is_bumpless():
+    trace, k = _switch_run(0.05)
+    di = np.abs(np.diff(trace.current_command_a))
+    before = di[k - 50:k - 1].max()
+    # Bound: the sample-to-sample change at either switch is at most twice the largest change of
+    # the 50 ms before (the transfer offset removes the law difference; what remains is one period
+    # of the new law's own evolution).
+    bound = 2.0 * before
+    assert di[k - 1:k + 1].max() <= bound
+    assert di[449:451].max() <= bound
+    # without the transfer the same switch is a spike above the bound (the test can fail)
+    raw, _ = _switch_run(0.0)
+    assert np.abs(np.diff(raw.current_command_a))[k - 1:k + 1].max() > bound
+
+
+def test_passive_is_zero_and_hold_keeps_position():
+    s = servo("joint2", initial_mode="passive")
+    out = s.step(0.0, 1.0, 0.0, 0.0, 0.0, 1.2, 0.0, 0.0)
+    assert out.current_command_a == 0.0 and out.mode is Mode.PASSIVE
+    assert s.set_mode("hold") is None
+    out = s.step(0.001, 1.01, 0.0, 0.0, 0.0, 1.2, 0.0, 0.0)      # hold captures 1.01, ignores 1.2
+    assert out.mode is Mode.HOLD and out.error == 0.0
+    out = s.step(0.002, 1.0, 0.0, 0.0, 0.0, 1.2, 0.0, 0.0)
+    assert out.error == pytest.approx(0.01)
+    assert s.set_mode("bogus") is not None
+
+
+def test_torque_mode_tracks_the_estimate():
+    s = servo("joint2", initial_mode="torque")
+    plant = SingleJointPlant(s.drive, s.inertia_kg_m2, angle_rad=1.5, sensors=TACH_ONLY,
+                             load_torque=lambda _th: 0.0)
+    demand, est = 40.0, []
+    for k in range(300):
+        pos, vel, cur, torque = plant.measure()
+        out = s.step(k * 1e-3, pos, vel, cur, torque, 1.5, 0.0, demand)
+        est.append(plant.motor_torque_nm)
+        plant.advance(out.current_command_a, 1e-3)
+    # the PI removes the proportional current loop's 9 % droop and the back-emf loss; 0.5 %:
+    # current noise (13 mA rms ≈ 0.1 Nm) and the moving rotor's back-emf
+    assert est[-1] == pytest.approx(demand, rel=5e-3)
+
+
+# ---------------------------------------------------------------- input checks
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, 3.0, 0.1])
+def test_bad_reference_is_refused_and_last_good_kept(bad):
+    s = servo("joint2", initial_mode="position")
+    s.step(0.0, 1.0, 0.0, 0.0, 0.0, 1.1, 0.0, 0.0)
+    out = s.step(0.001, 1.0, 0.0, 0.0, 0.0, bad, 0.0, 0.0)       # joint2 range is 20°..160°
+    assert out.reference_rejected
+    assert out.error == pytest.approx(0.1)
+    assert math.isfinite(out.current_command_a)
+
+
+def test_stale_joint_state_puts_the_joint_in_hold():
+    s = servo("joint2", initial_mode="position", stale_periods=5)
+    for k in range(3):
+        out = s.step(k * 1e-3, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, measurement_stamp=k * 1e-3)
+    assert out.mode is Mode.POSITION and not out.stale
+    for k in range(3, 8):            # stamp frozen at 2 ms: 5 periods old at 7 ms, not beyond
+        out = s.step(k * 1e-3, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, measurement_stamp=2e-3)
+    assert out.mode is Mode.POSITION
+    out = s.step(8e-3, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, measurement_stamp=2e-3)
+    assert out.mode is Mode.HOLD and out.stale
+    assert s.set_mode("position") is not None                    # refused while stale
+    out = s.step(9e-3, math.nan, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0)   # a NaN sample is not an update
+    assert out.stale
+    out = s.step(10e-3, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, measurement_stamp=10e-3)
+    assert not out.stale and out.mode is Mode.HOLD               # latched until commanded
+    assert s.set_mode("position") is None
+
+
+def test_current_command_is_clamped_at_the_motor_limit():
+    s = servo("joint2", initial_mode="position_accel", bumpless_time_s=0.0)
+    out = s.step(0.0, 1.0, -50.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+    assert out.saturated
+    assert abs(out.current_command_a) == pytest.approx(s.drive.motor.instantaneous_current_a)
+
+
+# ---------------------------------------------------------------- App. C law
+def test_app_c_law_uses_counts_clamp_and_gain():
+    s = servo("joint2", initial_mode="position", position_law="app_c", bumpless_time_s=0.0,
+              kv_scale=0.0, appc_gain_max_ratio=3.0)
+    lsb = 2 * math.pi / 65536
+    amps_per_count = s.amps_per_dac_count
+    kp = s.torque_gains_nm(Mode.POSITION)[0]
+    nominal = kp * lsb * s.loop.amps_per_nm / amps_per_count       # D/A counts per error count
+    base = 20000 * lsb                                             # on a count boundary
+    # 8 counts below the low limit (16): minimum gain; the output is a whole number of D/A counts
+    out = s.step(0.0, base + 0.5 * lsb, 0.0, 0.0, 0.0, base + 8.5 * lsb, 0.0, 0.0)
+    assert out.current_command_a == pytest.approx(round(nominal * 8) * amps_per_count)
+    assert not out.saturated
+    # between the limits the gain is linear in |e|: at 136 counts, ratio 1 + 2·(120/240) = 2
+    s2 = servo("joint2", initial_mode="position", position_law="app_c", bumpless_time_s=0.0,
+               kv_scale=0.0, kp_scale=0.01, appc_gain_max_ratio=3.0)
+    nominal2 = s2.torque_gains_nm(Mode.POSITION)[0] * lsb * s2.loop.amps_per_nm / amps_per_count
+    out = s2.step(0.0, base + 0.5 * lsb, 0.0, 0.0, 0.0, base + 136.5 * lsb, 0.0, 0.0)
+    assert out.current_command_a == pytest.approx(round(nominal2 * 2.0 * 136) * amps_per_count)
+    # a large error: the D/A clamps at ±2047 counts and the direction follows reference − position
+    out = s.step(0.001, base, 0.0, 0.0, 0.0, base - 5000 * lsb, 0.0, 0.0)
+    assert out.saturated
+    assert out.current_command_a == pytest.approx(-2047 * amps_per_count)
+
+
+# ---------------------------------------------------------------- parameters
+@pytest.mark.parametrize("change, word", [({"kp_scale": -1.0}, "kp_scale"), ({"period_s": 0.0}, "period_s"),
+                                          ({"initial_mode": "fly"}, "initial_mode"),
+                                          ({"stale_periods": 2.5}, "integer"),
+                                          ({"appc_error_low_counts": 300}, "exceed"),
+                                          ({"pva_pole_ratio": 0.2}, "pva_pole_ratio")])
+def test_bad_parameters_are_refused_with_a_reason(change, word):
+    p = ServoParameters().with_changes(**change)
+    reason = p.validate()
+    assert reason and word in reason
+    with pytest.raises(ValueError, match=word):
+        JointServo(p, ARM)
+    s = servo()
+    assert word in s.set_parameters(p.with_changes(joint="joint2"))
+
+
+def test_every_parameter_is_declared_and_documented():
+    for spec in parameter_specs():
+        assert spec.description and spec.check(spec.default) is None, spec.name
+    assert parameter_table_markdown() in DOC.read_text(), "regenerate the table in docs/CONTROL.md"
