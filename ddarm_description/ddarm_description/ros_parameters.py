@@ -10,7 +10,8 @@ from typing import Any, Callable, TypeVar
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
-from rclpy.exceptions import ParameterUninitializedException
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              ParameterUninitializedException)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -52,29 +53,36 @@ def declare(node: Node, cls: type[T]) -> T:
     Raises ValueError naming the parameter when a start-up value breaks its declaration."""
     values = {}
     for spec in parameter_specs(cls):
-        descriptor = _descriptor(spec)
-        if spec.is_array and not spec.default:
-            # an empty default has no type of its own in rclpy: declare the type, then fill in
-            node.declare_parameter(spec.name, _PARAMETER_TYPES[descriptor.type], descriptor)
-            try:
-                value = node.get_parameter(spec.name).value
-            except ParameterUninitializedException:
-                node.set_parameters([Parameter(spec.name, _PARAMETER_TYPES[descriptor.type], [])])
-                value = []
-        else:
-            default = list(spec.default) if spec.is_array else spec.default
-            value = node.declare_parameter(spec.name, default, descriptor).value
-        value = _from_ros(spec, value)
-        reason = spec.check(value)
-        if reason:
-            raise ValueError(f"parameter {reason}")
-        values[spec.name] = value
+        try:
+            values[spec.name] = _declare_one(node, spec)
+        except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
+            raise ValueError(f"parameter {spec.name}: {exc}") from None
     result = cls(**values)
     validate = getattr(result, "validate", None)
     reason = validate() if validate else None
     if reason:
         raise ValueError(f"parameters: {reason}")
     return result
+
+
+def _declare_one(node: Node, spec: ParameterSpec) -> Any:
+    descriptor = _descriptor(spec)
+    if spec.is_array and not spec.default:
+        # an empty default has no type of its own in rclpy: declare the type, then fill in
+        node.declare_parameter(spec.name, _PARAMETER_TYPES[descriptor.type], descriptor)
+        try:
+            value = node.get_parameter(spec.name).value
+        except ParameterUninitializedException:
+            node.set_parameters([Parameter(spec.name, _PARAMETER_TYPES[descriptor.type], [])])
+            value = []
+    else:
+        default = list(spec.default) if spec.is_array else spec.default
+        value = node.declare_parameter(spec.name, default, descriptor).value
+    value = _from_ros(spec, value)
+    reason = spec.check(value)
+    if reason:
+        raise ValueError(f"parameter {reason}")
+    return value
 
 
 def on_change(node: Node, current: Callable[[], T], apply: Callable[[T], str | None]) -> None:

@@ -168,6 +168,15 @@ class Simulation:
     def passive(self) -> np.ndarray:
         return self._passive.copy()
 
+    @property
+    def brake_released(self) -> np.ndarray:
+        return self._brake_release.copy()
+
+    @property
+    def motors(self):
+        """Catalogue motor of each joint."""
+        return tuple(self._motors)
+
     def reset_faults(self) -> None:
         self.drives.reset_faults()
         self._sample = None

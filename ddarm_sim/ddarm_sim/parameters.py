@@ -1,0 +1,68 @@
+"""The simulator node's parameters, declared once (docs/INTERFACES.md lists them, generated)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ddarm_description.parameters import declared
+
+JOINTS = ("joint1", "joint2", "joint3")
+
+
+@dataclass(frozen=True)
+class SimNodeParameters:
+    arm: str = declared("mit_3dof", "", "ddarm_description parameter set (name or YAML path)", read_only=True)
+    seed: int = declared(0, "", "seed of the one random generator (sensor noise)", 0, 2 ** 31 - 1, read_only=True)
+    physics_dt_s: float = declared(2.0e-4, "s", "physics and drive integration step", 1.0e-5, 5.0e-3,
+                                   read_only=True)
+    steps_per_tick: int = declared(5, "", "physics steps per control tick (tick = steps × physics_dt_s)", 1, 100,
+                                   read_only=True)
+    mode: str = declared("lockstep", "", "lockstep: wait each tick for every expected servo; realtime: pace "
+                                         "to the wall clock with the latest commands",
+                         choices=("lockstep", "realtime"), read_only=True)
+    speed_factor: float = declared(1.0, "", "real-time mode: simulated seconds per wall second", 0.0, 100.0,
+                                   minimum_open=True)
+    lockstep_timeout_s: float = declared(1.0, "s", "lockstep: wall time to wait for a servo's command before "
+                                                   "faulting it (it then holds its last command)",
+                                         0.0, 600.0, minimum_open=True)
+    startup_timeout_s: float = declared(60.0, "s", "lockstep: wall time to wait at start for the expected "
+                                                   "servos to be discovered", 0.0, 3600.0)
+    expected_joints: tuple[str, ...] = declared(JOINTS, "", "joints whose stamped commands lockstep waits for",
+                                                choices=JOINTS)
+    passive_joints: tuple[str, ...] = declared((), "", "joints not servoed: bridge open, brake released",
+                                               choices=JOINTS)
+    locked_joints: tuple[str, ...] = declared((), "", "joints held by the calibration fixture", choices=JOINTS)
+    payload_kg: float = declared(0.0, "kg", "point payload at the tip", 0.0, 100.0, read_only=True)
+    initial_positions_deg: tuple[float, ...] = declared((), "deg", "initial joint angles (empty: mid-range)",
+                                                        -360.0, 360.0, read_only=True)
+    phase_sequence: str = declared("reversed", "", "motor wiring relative to the resolver count (App. B: reversed)",
+                                   choices=("reversed", "forward"), read_only=True)
+    commutation_offsets_deg: tuple[float, ...] = declared((0.0, 0.0, 0.0), "deg", "electrical commutation offset "
+                                                          "per joint (resolver mounting)", -360.0, 360.0, length=3,
+                                                          read_only=True)
+    external_torque_nm: tuple[float, ...] = declared((0.0, 0.0, 0.0), "Nm", "constant external torque per joint "
+                                                     "(stiffness and calibration experiments)", -2000.0, 2000.0,
+                                                     length=3)
+    tip_force_n: tuple[float, ...] = declared((0.0, 0.0, 0.0), "N", "constant force at the tip, world frame",
+                                              -5000.0, 5000.0, length=3)
+    absurd_command_factor: float = declared(2.0, "", "a current request beyond this multiple of the motor's "
+                                                     "instantaneous current is rejected (the drive clamps "
+                                                     "anything below it)", 1.0, 100.0)
+    watchdog_timeout_s: float = declared(0.5, "s", "Float64-commanded joints: wall time without a command "
+                                                   "after which the drive is disabled and the brake engages",
+                                         0.0, 600.0, minimum_open=True)
+    status_rate_hz: float = declared(100.0, "Hz", "rate of /ddarm/sim/drive_status (simulated time)", 0.0, 1000.0,
+                                     minimum_open=True)
+    duration_s: float = declared(0.0, "s", "stop after this simulated time (0: run until shut down)", 0.0, 1.0e6)
+    gui: bool = declared(False, "", "PyBullet GUI instead of DIRECT", read_only=True)
+
+    def validate(self) -> str | None:
+        for name in ("expected_joints", "passive_joints", "locked_joints"):
+            values = getattr(self, name)
+            if len(set(values)) != len(values):
+                return f"{name} lists a joint twice: {list(values)}"
+        both = set(self.expected_joints) & set(self.passive_joints)
+        if both:
+            return f"a passive joint cannot be an expected (servoed) joint: {sorted(both)}"
+        if self.initial_positions_deg and len(self.initial_positions_deg) != len(JOINTS):
+            return f"initial_positions_deg needs {len(JOINTS)} values (or none), got {len(self.initial_positions_deg)}"
+        return None

@@ -1,0 +1,389 @@
+"""``ddarm_sim sim_node``: the simulated MIT arm as a ROS 2 node (docs/INTERFACES.md).
+
+The node owns simulated time. Lockstep: each tick it publishes /clock and every sensor message
+stamped t_k, then spins until a command stamped t_k has arrived from every expected servo (or a
+wall-clock deadline passes), then integrates one tick. Real time: it paces ticks to the wall
+clock and uses the latest commands. ROS is only the adapter: the physics is ``Simulation``.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import SetBool, Trigger
+
+from ddarm_description.ros_parameters import declare, on_change
+
+from .drive import DriveFault
+from .lockstep import LockstepGate, Offer
+from .parameters import JOINTS, SimNodeParameters
+from .simulation import SimConfig, Simulation
+
+QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+PHASES = ["phase_a", "phase_b", "phase_c"]
+FAULT_COMMAND_TIMEOUT = 4
+FAULT_WATCHDOG = 8
+_LOG_EVERY_S = 2.0
+
+
+def _stamp(ns: int) -> Time:
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def _ns(stamp: Time) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+class SimNode(Node):
+    def __init__(self):
+        super().__init__("sim", namespace="/ddarm")
+        self.params = declare(self, SimNodeParameters)
+        p = self.params
+        self.sim = Simulation(SimConfig(
+            arm=p.arm, seed=p.seed, physics_dt_s=p.physics_dt_s, steps_per_tick=p.steps_per_tick,
+            payload_kg=p.payload_kg,
+            initial_positions_rad=tuple(math.radians(v) for v in p.initial_positions_deg) or None,
+            phase_sequence=p.phase_sequence,
+            commutation_offsets_rad=tuple(math.radians(v) for v in p.commutation_offsets_deg)))
+        if self.sim.joint_names != JOINTS:
+            raise ValueError(f"sim_node drives joints {JOINTS}; arm {p.arm} has {self.sim.joint_names}")
+        self.tick_ns = round(self.sim.config.tick_s * 1e9)
+        self.gate = LockstepGate(JOINTS)
+        self.limits = [p.absurd_command_factor * m.instantaneous_current_a for m in self.sim.motors]
+        self.latest = [0.0] * len(JOINTS)
+        self.last_command_wall = [None] * len(JOINTS)   # Float64 commands, for the watchdog
+        self.faults_extra = [0] * len(JOINTS)
+        self.rejected = [0] * len(JOINTS)
+        self.timeouts = [0] * len(JOINTS)
+        self.enabled = [True] * len(JOINTS)
+        self._last_log: dict[str, float] = {}
+        self.finished = False
+        self._apply(p)
+
+        self.pub_clock = self.create_publisher(Clock, "/clock", QOS)
+        self.pub_joints = self.create_publisher(JointState, "/ddarm/joint_states", QOS)
+        self.pub_truth = self.create_publisher(JointState, "/ddarm/sim/true_joint_states", QOS)
+        self.pub_currents = [self.create_publisher(JointState, f"/ddarm/{j}/phase_currents", QOS) for j in JOINTS]
+        self.pub_drive = self.create_publisher(JointState, "/ddarm/sim/drive_status", QOS)
+        self.pub_status = self.create_publisher(DiagnosticArray, "/ddarm/sim/status", QOS)
+        self.pub_rtf = self.create_publisher(Float64, "/ddarm/sim/real_time_factor", QOS)
+        for i, j in enumerate(JOINTS):
+            self.create_subscription(JointState, f"/ddarm/{j}/current_command/stamped",
+                                     lambda m, i=i: self._on_stamped(i, m), QOS)
+            self.create_subscription(Float64, f"/ddarm/{j}/current_command", lambda m, i=i: self._on_float(i, m), QOS)
+            self.create_service(SetBool, f"/ddarm/{j}/enable", lambda req, res, i=i: self._on_enable(i, req, res))
+            self.create_service(SetBool, f"/ddarm/{j}/release_brake",
+                                lambda req, res, i=i: self._on_release(i, req, res))
+        self.create_service(Trigger, "/ddarm/sim/reset", self._on_reset)
+        self.create_service(Trigger, "/ddarm/sim/reset_faults", self._on_reset_faults)
+        on_change(self, lambda: self.params, self._apply)
+
+        self._messages()
+        self._rtf_wall, self._rtf_tick = time.monotonic(), 0
+        self._status_every = max(1, round(1.0 / (p.status_rate_hz * self.sim.config.tick_s)))
+        self._diag_every = max(1, round(0.1 / self.sim.config.tick_s))
+        self.get_logger().info(f"simulating {p.arm} in {p.mode} mode, tick {self.sim.config.tick_s * 1e3:g} ms, "
+                               f"seed {p.seed}; expecting servos for {list(p.expected_joints)}")
+
+    # ---------------------------------------------------------------- parameters
+    def _apply(self, new: SimNodeParameters) -> str | None:
+        mask = lambda names: [j in names for j in JOINTS]  # noqa: E731
+        try:
+            self.sim.set_passive(mask(new.passive_joints))
+            self.sim.set_locked(mask(new.locked_joints))
+            self.sim.set_external_torque(new.external_torque_nm)
+            self.sim.set_tip_force(new.tip_force_n)
+        except ValueError as exc:
+            return str(exc)
+        self.gate.expected = set(new.expected_joints)
+        self.params = new
+        self._status_every = max(1, round(1.0 / (new.status_rate_hz * self.sim.config.tick_s)))
+        return None
+
+    # ---------------------------------------------------------------- inputs
+    def _log_throttled(self, key: str, text: str) -> None:
+        now = time.monotonic()
+        if now - self._last_log.get(key, -1e9) >= _LOG_EVERY_S:
+            self._last_log[key] = now
+            self.get_logger().error(text)
+
+    def _valid(self, i: int, value: float, source: str) -> bool:
+        if math.isfinite(value) and abs(value) <= self.limits[i]:
+            return True
+        self.rejected[i] += 1
+        self._log_throttled(f"value{i}", f"{JOINTS[i]}: rejected {source} current command {value!r} A "
+                                         f"(must be finite and within ±{self.limits[i]:g} A); keeping "
+                                         f"{self.latest[i]:g} A ({self.rejected[i]} rejected so far)")
+        return False
+
+    def _on_stamped(self, i: int, msg: JointState) -> None:
+        joint = JOINTS[i]
+        if list(msg.name) != [joint] or len(msg.effort) != 1:
+            self.rejected[i] += 1
+            self._log_throttled(f"shape{i}", f"{joint}: rejected stamped command with names {list(msg.name)} and "
+                                             f"{len(msg.effort)} efforts (need name [{joint}] and one effort)")
+            return
+        value = float(msg.effort[0])
+        if not self._valid(i, value, "stamped"):
+            return
+        if self.params.mode == "realtime":
+            self._take_float(i, value)
+            return
+        verdict = self.gate.offer(joint, _ns(msg.header.stamp), value)
+        if verdict is Offer.ACCEPTED:
+            self.latest[i] = value
+            self.faults_extra[i] &= ~FAULT_COMMAND_TIMEOUT
+        elif verdict is Offer.FUTURE:
+            self.rejected[i] += 1
+            self._log_throttled(f"future{i}", f"{joint}: rejected command stamped {_ns(msg.header.stamp)} ns, "
+                                              f"ahead of the simulation ({self.gate.stamp_ns} ns)")
+        elif verdict is Offer.NOT_EXPECTED:
+            self._take_float(i, value)
+
+    def _on_float(self, i: int, msg: Float64) -> None:
+        if self._valid(i, float(msg.data), "Float64"):
+            self._take_float(i, float(msg.data))
+
+    def _take_float(self, i: int, value: float) -> None:
+        self.latest[i] = value
+        self.last_command_wall[i] = time.monotonic()
+        if self.faults_extra[i] & FAULT_WATCHDOG:
+            self.faults_extra[i] &= ~FAULT_WATCHDOG
+            self._update_enabled()
+
+    def _on_enable(self, i: int, req: SetBool.Request, res: SetBool.Response) -> SetBool.Response:
+        self.enabled[i] = bool(req.data)
+        self._update_enabled()
+        res.success, res.message = True, f"{JOINTS[i]} drive {'enabled' if req.data else 'disabled (brake on)'}"
+        return res
+
+    def _on_release(self, i: int, req: SetBool.Request, res: SetBool.Response) -> SetBool.Response:
+        released = self.sim.brake_released.tolist()
+        released[i] = bool(req.data)
+        self.sim.set_brake_released(released)
+        res.success, res.message = True, f"{JOINTS[i]} brake {'released' if req.data else 'applied'} (a running " \
+                                         f"drive keeps its brake open; a fault applies it)"
+        return res
+
+    def _on_reset(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+        self.sim.reset()
+        self._apply(self.params)
+        self.gate.lost.clear()
+        self.latest = [0.0] * len(JOINTS)
+        res.success, res.message = True, "simulation reset to t = 0"
+        return res
+
+    def _on_reset_faults(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+        self.sim.reset_faults()
+        self.faults_extra = [0] * len(JOINTS)
+        self.gate.lost.clear()
+        self._update_enabled()
+        res.success, res.message = True, "faults cleared"
+        return res
+
+    def _update_enabled(self) -> None:
+        self.sim.set_enabled([e and not (f & FAULT_WATCHDOG) for e, f in zip(self.enabled, self.faults_extra)])
+
+    # ---------------------------------------------------------------- outputs
+    def _messages(self) -> None:
+        self.m_clock = Clock()
+        self.m_joints = JointState(name=list(JOINTS))
+        self.m_truth = JointState(name=list(JOINTS))
+        self.m_currents = [JointState(name=PHASES) for _ in JOINTS]
+        self.m_drive = JointState(name=list(JOINTS))
+
+    def publish(self, s) -> int:
+        stamp_ns = s.tick * self.tick_ns
+        stamp = _stamp(stamp_ns)
+        self.m_clock.clock = stamp
+        self.pub_clock.publish(self.m_clock)
+        m = self.m_joints
+        m.header.stamp, m.position, m.velocity = stamp, s.position_rad.tolist(), s.velocity_rad_s.tolist()
+        self.pub_joints.publish(m)
+        for i, pub in enumerate(self.pub_currents):
+            c = self.m_currents[i]
+            c.header.stamp = stamp
+            c.position, c.effort = s.phase_adc_counts[i].astype(float).tolist(), s.phase_currents_a[i].tolist()
+            pub.publish(c)
+        t = self.m_truth
+        t.header.stamp, t.position = stamp, s.true_position_rad.tolist()
+        t.velocity, t.effort = s.true_velocity_rad_s.tolist(), s.motor_torque_nm.tolist()
+        self.pub_truth.publish(t)
+        faults = [int(f) | x for f, x in zip(s.faults, self.faults_extra)]
+        if s.tick % self._status_every == 0:
+            d = self.m_drive
+            d.header.stamp, d.position = stamp, s.winding_temperature_c.tolist()
+            d.velocity, d.effort = s.derate_factor.tolist(), [float(f) for f in faults]
+            self.pub_drive.publish(d)
+        if s.tick % self._diag_every == 0:
+            self.pub_status.publish(self._diagnostics(s, stamp, faults))
+        return stamp_ns
+
+    def _diagnostics(self, s, stamp, faults) -> DiagnosticArray:
+        out = DiagnosticArray()
+        out.header.stamp = stamp
+        for i, joint in enumerate(JOINTS):
+            level = DiagnosticStatus.OK if faults[i] == 0 else DiagnosticStatus.ERROR
+            names = [f.name for f in DriveFault if f and int(f) & faults[i]]
+            if faults[i] & FAULT_COMMAND_TIMEOUT:
+                names.append("COMMAND_TIMEOUT")
+            if faults[i] & FAULT_WATCHDOG:
+                names.append("WATCHDOG")
+            out.status.append(DiagnosticStatus(
+                level=level, name=f"ddarm/sim/{joint}", hardware_id=joint,
+                message=", ".join(names) or ("passive" if self.sim.passive[i] else "ok"),
+                values=[KeyValue(key="enabled", value=str(s.enabled[i])),
+                        KeyValue(key="brake_engaged", value=str(s.brake_engaged[i])),
+                        KeyValue(key="winding_temperature_c", value=f"{s.winding_temperature_c[i]:.2f}"),
+                        KeyValue(key="derate_factor", value=f"{s.derate_factor[i]:.3f}"),
+                        KeyValue(key="commands_rejected", value=str(self.rejected[i])),
+                        KeyValue(key="lockstep_timeouts", value=str(self.timeouts[i]))]))
+        out.status.append(DiagnosticStatus(level=DiagnosticStatus.OK, name="ddarm/sim", message=self.params.mode,
+                                           values=[KeyValue(key="tick", value=str(s.tick)),
+                                                   KeyValue(key="time_s", value=f"{s.time_s:.3f}")]))
+        return out
+
+    def _real_time_factor(self) -> None:
+        now = time.monotonic()
+        if now - self._rtf_wall >= 1.0:
+            rtf = (self.sim.tick - self._rtf_tick) * self.sim.config.tick_s / (now - self._rtf_wall)
+            self.pub_rtf.publish(Float64(data=rtf))
+            self._rtf_wall, self._rtf_tick = now, self.sim.tick
+
+    # ---------------------------------------------------------------- time
+    def wait_for_servos(self, executor) -> None:
+        """Lockstep start: wait until every expected joint's command topic has a publisher and
+        every node publishing one has a matched subscription to our joint states, so tick 0
+        reaches every servo (a state published before discovery completes is lost)."""
+        deadline = time.monotonic() + self.params.startup_timeout_s
+        while rclpy.ok():
+            missing, servers = [], set()
+            for joint in self.params.expected_joints:
+                infos = self.get_publishers_info_by_topic(f"/ddarm/{joint}/current_command/stamped")
+                if not infos:
+                    missing.append(joint)
+                servers |= {(i.node_namespace, i.node_name) for i in infos}
+            listeners = {(i.node_namespace, i.node_name)
+                         for i in self.get_subscriptions_info_by_topic("/ddarm/joint_states")}
+            if (not missing and servers <= listeners
+                    and self.pub_joints.get_subscription_count() >= len(servers)):
+                return
+            if time.monotonic() > deadline:
+                self.get_logger().error(f"servos not discovered within {self.params.startup_timeout_s:g} s "
+                                        f"(no command publisher for {missing}); starting anyway")
+                return
+            executor.spin_once(timeout_sec=0.05)
+
+    def step(self, executor) -> None:
+        """One tick in the configured mode."""
+        if self.params.mode == "lockstep":
+            self._lockstep_tick(executor)
+        else:
+            self._realtime_tick(executor)
+        self._real_time_factor()
+        if self.params.duration_s and self.sim.time_s >= self.params.duration_s - 1e-12:
+            self.finished = True
+
+    def _lockstep_tick(self, executor) -> None:
+        self.gate.open(self.publish(self.sim.sample()))
+        deadline = time.monotonic() + self.params.lockstep_timeout_s
+        while not self.gate.ready() and rclpy.ok():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0.0:
+                for joint in sorted(self.gate.give_up()):
+                    i = JOINTS.index(joint)
+                    self.timeouts[i] += 1
+                    self.faults_extra[i] |= FAULT_COMMAND_TIMEOUT
+                    self.get_logger().error(f"{joint}: no command stamped {self.gate.stamp_ns} ns within "
+                                            f"{self.params.lockstep_timeout_s:g} s; holding its last command "
+                                            f"{self.gate.commands[joint]:g} A and no longer waiting for it")
+                break
+            executor.spin_once(timeout_sec=min(remaining, 0.05))
+        self._apply_watchdog(time.monotonic())
+        for i, joint in enumerate(JOINTS):
+            if joint in self.gate.expected:
+                self.latest[i] = self.gate.commands[joint]
+        self.sim.advance(self.latest)
+
+    def _realtime_tick(self, executor) -> None:
+        target = self._rt_start + self.sim.tick * self.sim.config.tick_s / self.params.speed_factor
+        while rclpy.ok():
+            remaining = target - time.monotonic()
+            if remaining <= 0.0:
+                break
+            executor.spin_once(timeout_sec=remaining)
+        executor.spin_once(timeout_sec=0.0)
+        self.publish(self.sim.sample())
+        self._apply_watchdog(time.monotonic())
+        self.sim.advance(self.latest)
+
+    def _apply_watchdog(self, now: float) -> None:
+        """Joints driven by Float64 commands (all of them in real time, the unexpected ones in
+        lockstep) get their brake when commands stop; a new command releases it."""
+        lockstep = self.params.mode == "lockstep"
+        changed = False
+        for i, joint in enumerate(JOINTS):
+            if (lockstep and joint in self.gate.expected) or self.sim.passive[i]:
+                continue
+            last = self.last_command_wall[i]
+            stale = last is None or now - last > self.params.watchdog_timeout_s
+            if stale and not self.faults_extra[i] & FAULT_WATCHDOG:
+                self.faults_extra[i] |= FAULT_WATCHDOG
+                self.latest[i] = 0.0
+                changed = True
+                if last is not None:
+                    self.get_logger().warning(f"{joint}: no command for {self.params.watchdog_timeout_s:g} s; "
+                                              f"drive disabled, brake engaged until the next command")
+        if changed:
+            self._update_enabled()
+
+    def run(self, executor) -> None:
+        if self.params.mode == "lockstep":
+            self.wait_for_servos(executor)
+        self._rt_start = time.monotonic()
+        self.get_logger().info("sim running")
+        while rclpy.ok() and not self.finished:
+            self.step(executor)
+        if self.finished:
+            self.get_logger().info(f"reached duration_s = {self.params.duration_s:g} s of simulated time")
+
+    def destroy_node(self):
+        self.sim.close()
+        super().destroy_node()
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimNode()
+        executor = EventsExecutor()
+        executor.add_node(node)
+        node.run(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        # bad start-up parameters: one clear line, not a traceback
+        print(f"[ERROR] [ddarm.sim]: {exc}", file=sys.stderr, flush=True)
+        raise SystemExit(2) from None
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,155 @@
+"""sim_node over real DDS: lockstep determinism, timeouts, bad inputs, parameters, real time.
+
+Every process runs on its own ROS_DOMAIN_ID with discovery restricted to localhost."""
+import math
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from sim_testutil import Domain, responder_command, sim_command, start, stop, wait_exit, wait_for_line
+from std_msgs.msg import Float64
+
+pytestmark = pytest.mark.integration
+QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+
+
+@pytest.fixture
+def domain():
+    d = Domain()
+    yield d
+    d.close()
+
+
+def _lockstep_run(domain, tmp_path, name, ticks=400, **sim_params):
+    out = tmp_path / f"{name}.npy"
+    sim = start(sim_command(duration_s=ticks / 1000.0, **sim_params), domain.env(), tmp_path / f"{name}_sim.log")
+    responder = start(responder_command(out, duration_ticks=ticks), domain.env(), tmp_path / f"{name}_resp.log")
+    assert wait_exit(sim, 120) == 0, (tmp_path / f"{name}_sim.log").read_text()
+    wait_exit(responder, 30)
+    return np.load(out), (tmp_path / f"{name}_sim.log").read_text()
+
+
+def test_lockstep_runs_every_tick_and_is_deterministic_under_load(domain, tmp_path):
+    """Acceptance: identical message streams for the same seed, idle and with both cores busy."""
+    idle, _ = _lockstep_run(domain, tmp_path, "idle")
+    stamps = idle[:, 0].astype(np.int64)
+    np.testing.assert_array_equal(stamps, np.arange(400) * 1_000_000)     # every tick, in order, once
+    burners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    try:
+        loaded, _ = _lockstep_run(domain, tmp_path, "loaded")
+    finally:
+        for b in burners:
+            b.kill()
+    np.testing.assert_array_equal(idle, loaded)
+    moved = np.degrees(idle[-1, 1:4] - idle[0, 1:4])
+    assert np.all(np.abs(moved) > 0.5)                                    # the commands did act
+
+
+def test_other_seed_gives_other_noise(domain, tmp_path):
+    a, _ = _lockstep_run(domain, tmp_path, "seed0", ticks=100)
+    b, _ = _lockstep_run(domain, tmp_path, "seed1", ticks=100, seed=1)
+    assert not np.array_equal(a[:, 4:], b[:, 4:])
+
+
+def test_missing_servo_times_out_and_the_run_goes_on(domain, tmp_path):
+    """A servo that stops answering: logged fault, it holds its last command, no hang."""
+    out = tmp_path / "r.npy"
+    sim_log = tmp_path / "sim.log"
+    sim = start(sim_command(duration_s=0.3, lockstep_timeout_s=0.2), domain.env(), sim_log)
+    responder = start(responder_command(out, duration_ticks=300, answer_limit=100), domain.env(), tmp_path / "r.log")
+    assert wait_exit(sim, 60) == 0
+    stop(responder)
+    log = sim_log.read_text()
+    assert "no command stamped 100000000 ns" in log and "holding its last command" in log
+
+
+def _set_parameter(node, name, value, kind):
+    client = node.create_client(SetParameters, "/ddarm/sim/set_parameters")
+    assert client.wait_for_service(timeout_sec=20)
+    field = {ParameterType.PARAMETER_DOUBLE: "double_value", ParameterType.PARAMETER_DOUBLE_ARRAY: "double_array_value",
+             ParameterType.PARAMETER_STRING_ARRAY: "string_array_value", ParameterType.PARAMETER_INTEGER: "integer_value"}
+    request = SetParameters.Request(parameters=[ParameterMsg(name=name, value=ParameterValue(type=kind, **{field[kind]: value}))])
+    future = client.call_async(request)
+    rclpy.spin_until_future_complete(node, future, timeout_sec=20)
+    return future.result().results[0]
+
+
+def test_bad_inputs_are_rejected_and_the_node_keeps_running(domain, tmp_path):
+    """Real-time mode: NaN, absurd, wrong-length and unknown-name commands, a future stamp,
+    and invalid parameters — each a logged error, no crash."""
+    sim_log = tmp_path / "sim.log"
+    sim = start(sim_command(mode="realtime", watchdog_timeout_s=0.3), domain.env(), sim_log)
+    rclpy.init(domain_id=domain.id)
+    node = Node("tester")
+    try:
+        wait_for_line(sim_log, "sim running", 60)
+        f64 = node.create_publisher(Float64, "/ddarm/joint2/current_command", QOS)
+        stamped = node.create_publisher(JointState, "/ddarm/joint2/current_command/stamped", QOS)
+        drive = []
+        node.create_subscription(JointState, "/ddarm/sim/drive_status", drive.append, QOS)
+        end = time.monotonic() + 20
+        while (f64.get_subscription_count() == 0 or stamped.get_subscription_count() == 0) and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        for value in (math.nan, math.inf, 1e6):
+            f64.publish(Float64(data=value))
+        stamped.publish(JointState(name=["joint2", "joint3"], effort=[1.0, 2.0]))
+        stamped.publish(JointState(name=["joint9"], effort=[1.0]))
+        assert not _set_parameter(node, "external_torque_nm", [0.0, 1.0], ParameterType.PARAMETER_DOUBLE_ARRAY).successful
+        bad = _set_parameter(node, "passive_joints", ["joint7"], ParameterType.PARAMETER_STRING_ARRAY)
+        assert not bad.successful and "must be one of" in bad.reason
+        bad = _set_parameter(node, "speed_factor", -1.0, ParameterType.PARAMETER_DOUBLE)
+        assert not bad.successful and "> 0" in bad.reason
+        assert not _set_parameter(node, "seed", 5, ParameterType.PARAMETER_INTEGER).successful   # read-only
+        good = _set_parameter(node, "external_torque_nm", [0.0, 1.0, 0.0], ParameterType.PARAMETER_DOUBLE_ARRAY)
+        assert good.successful
+        # the watchdog: joints without commands have their brake engaged (fault bit 8)
+        end = time.monotonic() + 10
+        while not drive and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        assert drive and int(drive[-1].effort[1]) & 8
+        assert sim.poll() is None
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+        assert stop(sim) == 0
+    log = sim_log.read_text()
+    assert "rejected Float64 current command nan" in log
+    assert "with names ['joint2', 'joint3']" in log or "with names ['joint9']" in log
+    assert "parameter change refused" in log
+    assert "Traceback" not in log
+
+
+def test_invalid_startup_parameter_is_one_clear_error(domain, tmp_path):
+    log = tmp_path / "sim.log"
+    proc = start(sim_command(steps_per_tick=0), domain.env(), log)
+    assert wait_exit(proc, 60) != 0
+    text = log.read_text()
+    assert "steps_per_tick" in text and "Traceback" not in text
+
+
+def test_realtime_mode_paces_to_the_wall_clock(domain, tmp_path):
+    sim_log = tmp_path / "sim.log"
+    sim = start(sim_command(mode="realtime", speed_factor=0.5), domain.env(), sim_log)
+    rclpy.init(domain_id=domain.id)
+    node = Node("rtf_listener")
+    rtf = []
+    node.create_subscription(Float64, "/ddarm/sim/real_time_factor", lambda m: rtf.append(m.data), QOS)
+    try:
+        end = time.monotonic() + 30
+        while len(rtf) < 3 and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+        assert stop(sim) == 0
+    # paced at half speed: the second and third one-second windows are close to 0.5
+    assert len(rtf) >= 3 and all(abs(r - 0.5) < 0.05 for r in rtf[1:3]), rtf
