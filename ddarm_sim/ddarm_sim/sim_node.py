@@ -69,6 +69,7 @@ class SimNode(Node):
         self.timeouts = [0] * len(JOINTS)
         self.enabled = [True] * len(JOINTS)
         self._last_log: dict[str, float] = {}
+        self._tick_wall = np.zeros(1 << 16)      # wall time of each lockstep tick (ring), for the log
         self.finished = False
         self._apply(p)
 
@@ -297,6 +298,7 @@ class SimNode(Node):
             self.finished = True
 
     def _lockstep_tick(self, executor) -> None:
+        started = time.perf_counter()
         self.gate.open(self.publish(self.sim.sample()))
         deadline = time.monotonic() + self.params.lockstep_timeout_s
         while not self.gate.ready() and rclpy.ok():
@@ -316,6 +318,7 @@ class SimNode(Node):
             if joint in self.gate.expected:
                 self.latest[i] = self.gate.commands[joint]
         self.sim.advance(self.latest)
+        self._tick_wall[self.sim.tick % len(self._tick_wall)] = time.perf_counter() - started
 
     def _realtime_tick(self, executor) -> None:
         target = self._rt_start + self.sim.tick * self.sim.config.tick_s / self.params.speed_factor
@@ -358,6 +361,11 @@ class SimNode(Node):
             self.step(executor)
         if self.finished:
             self.get_logger().info(f"reached duration_s = {self.params.duration_s:g} s of simulated time")
+        if self.params.mode == "lockstep" and self.sim.tick > 1:
+            walls = self._tick_wall[1:min(self.sim.tick, len(self._tick_wall))] * 1e3
+            p50, p90, p99 = np.percentile(walls, [50, 90, 99])
+            self.get_logger().info(f"lockstep tick wall time over {len(walls)} ticks: p50 {p50:.3f} ms, "
+                                   f"p90 {p90:.3f} ms, p99 {p99:.3f} ms, max {walls.max():.3f} ms")
 
     def destroy_node(self):
         self.sim.close()

@@ -15,7 +15,7 @@ import numpy as np
 from ddarm_description import ArmModel, load_arm
 from ddarm_description.report import nominal_configuration
 
-from .drive import DriveBank, DriveFault, JointDriveConfig, PhaseSequence
+from .drive import MAX_BRAKE_STICK_OMEGA_DT, BrakeParams, DriveBank, DriveFault, JointDriveConfig, PhaseSequence
 from .mechanism import Mechanism, MechanismConfig
 from .sensors import SensorBank
 from .thermal import ThermalBank
@@ -110,7 +110,10 @@ class Simulation:
         self._rng = np.random.default_rng(cfg.seed)
         offsets = cfg.commutation_offsets_rad or (0.0,) * n
         sequence = PhaseSequence(cfg.phase_sequence)
-        self.drives = DriveBank([JointDriveConfig(self.arm.catalogue.drive(j.motor), sequence, off)
+        # the brake lining's stiffness is bounded by the explicit physics step: the stiffest stable one
+        stick_hz = min(BrakeParams.stick_frequency_hz, MAX_BRAKE_STICK_OMEGA_DT / (2 * math.pi * cfg.physics_dt_s))
+        brake = BrakeParams(stick_frequency_hz=stick_hz)
+        self.drives = DriveBank([JointDriveConfig(self.arm.catalogue.drive(j.motor), sequence, off, brake)
                                  for j, off in zip(self.arm.params.joints, offsets)], cfg.physics_dt_s)
         self.sensors = SensorBank(self.arm.catalogue.sensors, n, self._rng)
         self.thermal = ThermalBank(self._motors)

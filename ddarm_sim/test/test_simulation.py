@@ -158,3 +158,12 @@ def test_bad_inputs_rejected(sim):
 def test_arm_without_motors_is_refused():
     with pytest.raises(ValueError, match="catalogue motor on every joint"):
         Simulation(SimConfig(arm="kd_type1"))
+
+
+def test_parameter_table_in_docs_is_current():
+    from pathlib import Path
+
+    from ddarm_description.parameters import parameter_table_markdown
+    from ddarm_sim.parameters import SimNodeParameters
+    doc = Path(__file__).resolve().parents[2] / "docs" / "SIM.md"
+    assert parameter_table_markdown(SimNodeParameters) in doc.read_text(), "regenerate the table in docs/SIM.md"
