@@ -44,6 +44,8 @@ class SimNodeParameters:
                                                      length=3)
     tip_force_n: tuple[float, ...] = declared((0.0, 0.0, 0.0), "N", "constant force at the tip, world frame",
                                               -5000.0, 5000.0, length=3)
+    load_start_s: float = declared(0.0, "s", "simulated time from which external_torque_nm and tip_force_n act "
+                                              "(a step load at a known tick)", 0.0, 1.0e6)
     absurd_command_factor: float = declared(2.0, "", "a current request beyond this multiple of the motor's "
                                                      "instantaneous current is rejected (the drive clamps "
                                                      "anything below it)", 1.0, 100.0)

@@ -104,14 +104,18 @@ class SimNode(Node):
         try:
             self.sim.set_passive(mask(new.passive_joints))
             self.sim.set_locked(mask(new.locked_joints))
-            self.sim.set_external_torque(new.external_torque_nm)
-            self.sim.set_tip_force(new.tip_force_n)
+            self._set_load(new, self.sim.time_s >= new.load_start_s)
         except ValueError as exc:
             return str(exc)
         self.gate.expected = set(new.expected_joints)
         self.params = new
         self._status_every = max(1, round(1.0 / (new.status_rate_hz * self.sim.config.tick_s)))
         return None
+
+    def _set_load(self, p: SimNodeParameters, on: bool) -> None:
+        self._load_on = on
+        self.sim.set_external_torque(p.external_torque_nm if on else (0.0,) * len(JOINTS))
+        self.sim.set_tip_force(p.tip_force_n if on else None)
 
     # ---------------------------------------------------------------- inputs
     def _log_throttled(self, key: str, text: str) -> None:
@@ -289,6 +293,8 @@ class SimNode(Node):
 
     def step(self, executor) -> None:
         """One tick in the configured mode."""
+        if not self._load_on and self.sim.time_s >= self.params.load_start_s - 1e-12:
+            self._set_load(self.params, True)
         if self.params.mode == "lockstep":
             self._lockstep_tick(executor)
         else:

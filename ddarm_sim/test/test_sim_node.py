@@ -153,3 +153,12 @@ def test_realtime_mode_paces_to_the_wall_clock(domain, tmp_path):
         assert stop(sim) == 0
     # paced at half speed: the second and third one-second windows are close to 0.5
     assert len(rtf) >= 3 and all(abs(r - 0.5) < 0.05 for r in rtf[1:3]), rtf
+
+
+def test_load_starts_at_the_requested_tick(domain, tmp_path):
+    """external_torque_nm acts from load_start_s on: the run equals an unloaded one before it."""
+    plain, _ = _lockstep_run(domain, tmp_path, "plain", ticks=300)
+    loaded, _ = _lockstep_run(domain, tmp_path, "loaded", ticks=300, load_start_s=0.15,
+                              external_torque_nm="[0.0,0.0,30.0]")
+    np.testing.assert_array_equal(plain[:151], loaded[:151])   # the tick at 150 ms still integrates unloaded
+    assert not np.array_equal(plain[200:], loaded[200:])
