@@ -22,6 +22,9 @@ setup(
     entry_points={
         'console_scripts': [
             'ddarm-design = ddarm_tools.design.cli:main',
+            'recorder_node = ddarm_tools.recorder_node:main',
+            'ddarm_tools = ddarm_tools.cli:main',
+            'ddarm-analyze = ddarm_tools.analysis.cli:main',
         ],
     },
 )

@@ -1,0 +1,113 @@
+"""Tip motion (fig. 7-6) and servo stiffness (§7.3.2) through the arm model's kinematics.
+
+- **Tip profile**: p(t) = FK(q(t)) with ``ArmModel.tip_position``; velocity and acceleration are
+  the first and second derivatives of p by a Savitzky-Golay filter (cubic, window ``smooth_s``):
+  differentiating a 16-bit resolver twice at 1 kHz without smoothing gives ~100 m/s² of noise.
+  Peaks are searched away from the first and last half window, where the filter extrapolates
+  (1 % error seen at a record edge).
+- **Servo stiffness**: k = |F| / (d · F/|F|), N/mm, where d = FK(q_loaded) - FK(q_unloaded) is the
+  tip displacement from the mean measured joint angles of a window before the force is applied
+  and a window at the end of the loaded interval; the stiffness is along the force. One resolver
+  count per joint bounds the measurable displacement, reported as ``resolution_mm``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import savgol_filter
+
+from .errors import AnalysisInputError
+from .signals import finite_signal, same_length, sample_rate_hz
+
+STANDARD_GRAVITY = 9.80665
+
+
+@dataclass(frozen=True)
+class TipProfile:
+    time_s: np.ndarray
+    position_m: np.ndarray          # (n, 3), world frame
+    velocity_m_s: np.ndarray        # (n, 3)
+    acceleration_m_s2: np.ndarray   # (n, 3)
+    peak_speed_m_s: float
+    peak_speed_time_s: float
+    peak_acceleration_m_s2: float
+    peak_acceleration_time_s: float
+    start_reach_m: float            # horizontal distance of the tip from the base axis at the start
+
+    @property
+    def speed_m_s(self) -> np.ndarray:
+        return np.linalg.norm(self.velocity_m_s, axis=1)
+
+    @property
+    def acceleration_norm_m_s2(self) -> np.ndarray:
+        return np.linalg.norm(self.acceleration_m_s2, axis=1)
+
+    @property
+    def peak_acceleration_g(self) -> float:
+        return self.peak_acceleration_m_s2 / STANDARD_GRAVITY
+
+
+def _joint_matrix(model, q, name: str) -> np.ndarray:
+    q = finite_signal(q, name, min_samples=1, ndim=2)
+    if q.shape[1] != model.n:
+        raise AnalysisInputError(f"{name}: {model.name} has {model.n} joints, the samples have {q.shape[1]}")
+    return q
+
+
+def tip_profile(model, time_s, q, smooth_s: float = 0.02) -> TipProfile:
+    """Tip position, velocity and acceleration from joint angles q (n, joints) in rad."""
+    time_s = finite_signal(time_s, "time", min_samples=5)
+    q = _joint_matrix(model, q, "joint angles")
+    same_length(("time", time_s), ("joint angles", q))
+    fs = sample_rate_hz(time_s)
+    window = int(round(smooth_s * fs)) | 1          # odd
+    if window < 5 or window > time_s.size:
+        raise AnalysisInputError(f"smoothing window of {window} samples must be 5..{time_s.size} "
+                                 f"(smooth_s = {smooth_s} s at {fs:.4g} Hz)")
+    position = np.array([model.tip_position(row) for row in q])
+    velocity = savgol_filter(position, window, 3, deriv=1, delta=1.0 / fs, axis=0, mode="interp")
+    acceleration = savgol_filter(position, window, 3, deriv=2, delta=1.0 / fs, axis=0, mode="interp")
+    speed = np.linalg.norm(velocity, axis=1)
+    accel = np.linalg.norm(acceleration, axis=1)
+    half = window // 2
+    if time_s.size <= 2 * half:
+        raise AnalysisInputError(f"the record ({time_s.size} samples) is not longer than the smoothing window ({window})")
+    kv, ka = half + int(np.argmax(speed[half:-half])), half + int(np.argmax(accel[half:-half]))
+    return TipProfile(time_s=time_s, position_m=position, velocity_m_s=velocity, acceleration_m_s2=acceleration,
+                      peak_speed_m_s=float(speed[kv]), peak_speed_time_s=float(time_s[kv]),
+                      peak_acceleration_m_s2=float(accel[ka]), peak_acceleration_time_s=float(time_s[ka]),
+                      start_reach_m=float(np.hypot(position[0, 0], position[0, 1])))
+
+
+@dataclass(frozen=True)
+class StiffnessResult:
+    force_n: np.ndarray
+    displacement_mm: np.ndarray
+    displacement_along_force_mm: float
+    stiffness_n_per_mm: float
+    resolution_mm: float | None
+    tip_unloaded_m: np.ndarray
+    reach_m: float
+
+
+def servo_stiffness(model, q_unloaded, q_loaded, force_n, resolver_lsb_rad: float | None = None) -> StiffnessResult:
+    """Tip stiffness along the applied force (module docstring); q_* are (n, joints) samples."""
+    q0 = _joint_matrix(model, q_unloaded, "unloaded joint angles").mean(axis=0)
+    q1 = _joint_matrix(model, q_loaded, "loaded joint angles").mean(axis=0)
+    force = finite_signal(force_n, "tip force", min_samples=3)
+    if force.shape != (3,) or not np.any(force):
+        raise AnalysisInputError(f"tip force must be 3 components, not all zero (N); got {force.tolist()}")
+    direction = force / np.linalg.norm(force)
+    p0 = model.tip_position(q0)
+    displacement = 1e3 * (model.tip_position(q1) - p0)
+    along = float(displacement @ direction)
+    if along <= 0.0:
+        raise AnalysisInputError(f"the tip did not yield along the force (displacement {along:.4g} mm along it): "
+                                 "check the force direction and the load window")
+    resolution = None
+    if resolver_lsb_rad is not None:
+        resolution = float(1e3 * resolver_lsb_rad * np.sum(np.abs(direction @ model.tip_jacobian(q0))))
+    return StiffnessResult(force_n=force, displacement_mm=displacement, displacement_along_force_mm=along,
+                           stiffness_n_per_mm=float(np.linalg.norm(force) / along), resolution_mm=resolution,
+                           tip_unloaded_m=p0, reach_m=float(np.hypot(p0[0], p0[1])))

@@ -1,0 +1,33 @@
+"""``ddarm_tools``: command-line tools of ddarm, one subcommand each.
+
+    ddarm_tools recover BAG [--out DIR]
+
+Each subcommand module provides ``add_parser(subparsers)``, which sets ``func(args) -> exit code``.
+Bad input exits with status 2 and one line naming what is wrong.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .bag import BagError
+from .bag import recover_cmd
+
+COMMANDS = (recover_cmd,)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="ddarm_tools", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    for command in COMMANDS:
+        command.add_parser(sub)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except BagError as err:
+        print(f"ddarm_tools {args.command}: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,250 @@
+"""`ddarm_tools recorder_node`: records every ``/ddarm`` topic and ``/clock`` into a rosbag2 MCAP bag.
+
+Thin adapter over :mod:`ddarm_tools.bag`: discovers matching topics on the graph every
+``discovery_period_s``, subscribes to each with ``raw=True`` and writes the serialized bytes as
+received, with the receive time (wall clock, ns) as log time; the simulation time stays in the
+stamps. SIGINT/SIGTERM: drain what is queued, finalise the bag, write ``counts.json`` into the bag
+directory and log the counts per topic. Runs on the EventsExecutor (a single-threaded executor takes
+only ~5k msg/s), driven by ``spin_once(timeout)``: its ``spin()`` ignores signals in rclpy 7.1.6.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import re
+import signal
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rclpy.exceptions import ParameterException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from .bag import BagError, BagWriter, QosDuration, QosProfileRecord, TopicSpec, WriterOptions
+from .bag.writer import COMPRESSIONS, MIN_CHUNK_SIZE_BYTES
+
+NODE_NAME, NODE_NAMESPACE = "recorder", "/ddarm"
+COUNTS_FILE = "counts.json"
+SPIN_TIMEOUT_S = 0.1
+# On stop, keep taking queued messages until one spin finds none (or this much time has passed).
+DRAIN_IDLE_S, DRAIN_MAX_S = 0.05, 2.0
+
+
+class RecorderConfigError(ValueError):
+    """A recorder parameter is invalid; the message names it."""
+
+
+@dataclass(frozen=True)
+class RecorderConfig:
+    """The recorder's parameters (see docs/INTERFACES.md)."""
+
+    topics_regex: re.Pattern[str]
+    output_dir: Path
+    bag_name: str
+    chunk_size_bytes: int
+    compression: str
+    discovery_period_s: float
+    qos_depth: int
+
+    @property
+    def bag_dir(self) -> Path:
+        return self.output_dir / self.bag_name
+
+    @classmethod
+    def declare(cls, node: Node) -> "RecorderConfig":
+        """Declare the parameters on ``node`` (type, range, description) and validate them."""
+        def param(name: str, default: Any, description: str, *, int_range: tuple[int, int] | None = None,
+                  float_range: tuple[float, float] | None = None) -> Any:
+            kind = {str: ParameterType.PARAMETER_STRING, int: ParameterType.PARAMETER_INTEGER,
+                    float: ParameterType.PARAMETER_DOUBLE}[type(default)]
+            desc = ParameterDescriptor(name=name, type=kind, description=description, read_only=True)
+            if int_range:
+                desc.integer_range = [IntegerRange(from_value=int_range[0], to_value=int_range[1], step=1)]
+            if float_range:
+                desc.floating_point_range = [FloatingPointRange(from_value=float_range[0], to_value=float_range[1],
+                                                                step=0.0)]
+            try:
+                return node.declare_parameter(name, default, desc).value
+            except ParameterException as err:
+                raise RecorderConfigError(f"parameter {name}: {err}") from None
+
+        regex = param("topics_regex", r"^/ddarm/.*|^/clock$", "topics to record (Python re, matched at the start)")
+        output_dir = param("output_dir", "runs/bags", "directory the bag directory is created in")
+        bag_name = param("bag_name", "", "bag directory name (default ddarm_YYYY_MM_DD-HH_MM_SS); must not exist")
+        chunk = param("chunk_size_bytes", 1024 * 1024,
+                      "uncompressed bytes per MCAP chunk; a SIGKILL loses at most the chunk in progress",
+                      int_range=(MIN_CHUNK_SIZE_BYTES, 1 << 30))
+        compression = param("compression", "zstd", f"chunk compression: {', '.join(sorted(COMPRESSIONS))}")
+        period = param("discovery_period_s", 0.5, "period of the graph scan for new topics (s)",
+                       float_range=(0.01, 60.0))
+        depth = param("qos_depth", 100, "subscription keep-last depth (messages per topic)", int_range=(1, 100000))
+        try:
+            pattern = re.compile(regex)
+        except re.error as err:
+            raise RecorderConfigError(f"parameter topics_regex: invalid regular expression {regex!r}: {err}") from None
+        if compression not in COMPRESSIONS:
+            raise RecorderConfigError(
+                f"parameter compression: must be one of {sorted(COMPRESSIONS)}, got {compression!r}")
+        if "/" in bag_name or bag_name in (".", ".."):
+            raise RecorderConfigError(f"parameter bag_name: must be a plain directory name, got {bag_name!r}")
+        return cls(pattern, Path(output_dir), bag_name or time.strftime("ddarm_%Y_%m_%d-%H_%M_%S"), chunk,
+                   compression, period, depth)
+
+
+def qos_record(profile: QoSProfile) -> QosProfileRecord:
+    """An rclpy (graph) QoS profile as the rosbag2 metadata record."""
+    def duration(d: Any) -> QosDuration:
+        sec, nsec = divmod(d.nanoseconds, 10**9)  # rclpy's Infinite is int64 max ns = rmw's infinite
+        return QosDuration(sec, nsec)
+    return QosProfileRecord(profile.history.name.lower(), profile.depth, profile.reliability.name.lower(),
+                            profile.durability.name.lower(), duration(profile.deadline), duration(profile.lifespan),
+                            profile.liveliness.name.lower(), duration(profile.liveliness_lease_duration),
+                            profile.avoid_ros_namespace_conventions)
+
+
+def subscription_qos(offered: list[QoSProfile], depth: int) -> QoSProfile:
+    """Reliable/volatile keep-last ``depth``, unless every publisher offers less (as rosbag2 adapts):
+    best effort when all publishers are best effort (a reliable reader would match none of them),
+    transient local when all are (so late-joined history is recorded too)."""
+    all_best_effort = bool(offered) and all(p.reliability == ReliabilityPolicy.BEST_EFFORT for p in offered)
+    all_latched = bool(offered) and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.BEST_EFFORT if all_best_effort else ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if all_latched else DurabilityPolicy.VOLATILE)
+
+
+def message_class(type_name: str) -> type:
+    """``sensor_msgs/msg/JointState`` → the generated Python class (needed for the type support)."""
+    package, kind, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{package}.{kind}"), name)
+
+
+class RecorderNode(Node):
+    """Subscribes to the matching topics and writes them to one bag; ``close()`` finalises it."""
+
+    def __init__(self, stop: threading.Event) -> None:
+        super().__init__(NODE_NAME, namespace=NODE_NAMESPACE)
+        self.config = RecorderConfig.declare(self)
+        self._stop = stop
+        self._writer = BagWriter(self.config.bag_dir, WriterOptions(self.config.chunk_size_bytes,
+                                                                   self.config.compression))
+        self._recorded: dict[str, Any] = {}
+        self._rejected: set[str] = set()
+        self._closed = False
+        self.create_timer(self.config.discovery_period_s, self._discover)
+        self.get_logger().info(f"recording {self.config.topics_regex.pattern!r} into {self.config.bag_dir}")
+        self._discover()
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far, all topics."""
+        return sum(self._writer.counts().values())
+
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._recorded or topic in self._rejected or not self.config.topics_regex.match(topic):
+                continue
+            if len(types) != 1:
+                self._reject(topic, f"has {len(types)} types {types}; a bag topic has one")
+                continue
+            self._subscribe(topic, types[0])
+
+    def _reject(self, topic: str, reason: str) -> None:
+        self._rejected.add(topic)
+        self.get_logger().error(f"not recording {topic}: {reason}")
+
+    def _subscribe(self, topic: str, type_name: str) -> None:
+        publishers = self.get_publishers_info_by_topic(topic)
+        offered = [p.qos_profile for p in publishers]
+        type_hash = str(publishers[0].topic_type_hash) if publishers else ""
+        try:
+            cls = message_class(type_name)
+            channel = self._writer.add_topic(TopicSpec(topic, type_name, tuple(qos_record(q) for q in offered),
+                                                       type_hash))
+        except (ImportError, AttributeError, ValueError) as err:
+            self._reject(topic, f"message type {type_name} not importable ({err})")
+            return
+        except BagError as err:
+            self._reject(topic, str(err))
+            return
+        self._recorded[topic] = self.create_subscription(
+            cls, topic, self._callback(channel, topic), subscription_qos(offered, self.config.qos_depth), raw=True)
+        self.get_logger().info(f"recording {topic} [{type_name}]")
+
+    def _callback(self, channel: int, topic: str) -> Callable[[bytes], None]:
+        write, now_ns = self._writer.write, time.time_ns
+
+        def on_message(data: bytes) -> None:
+            try:
+                write(channel, data, now_ns())
+            except OSError as err:  # disk full, file gone: stop cleanly instead of dying mid-callback
+                self.get_logger().error(f"cannot write {topic} to {self.config.bag_dir}: {err}; stopping")
+                self._stop.set()
+        return on_message
+
+    def close(self, reason: str) -> None:
+        """Finalise the bag, write counts.json and log the counts per topic. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        for sub in self._recorded.values():
+            self.destroy_subscription(sub)
+        meta = self._writer.close()
+        counts = self._writer.counts()
+        report = {"bag": str(self.config.bag_dir), "stopped_by": reason, "message_count": meta.message_count,
+                  "duration_s": meta.duration_ns * 1e-9,
+                  "topics": {spec.name: {"type": spec.type, "messages": n} for spec, n in meta.topics},
+                  "not_recorded": sorted(self._rejected)}
+        (self.config.bag_dir / COUNTS_FILE).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+        listing = ", ".join(f"{t}={n}" for t, n in sorted(counts.items())) or "no topics"
+        self.get_logger().info(f"stopped ({reason}): {meta.message_count} messages in {self.config.bag_dir}: {listing}")
+
+
+def _drain(executor: Any, node: RecorderNode) -> None:
+    """Take what the subscriptions still hold: spin until a spin adds nothing (bounded)."""
+    deadline = time.monotonic() + DRAIN_MAX_S
+    before = -1
+    while node.message_count != before and time.monotonic() < deadline:
+        before = node.message_count
+        executor.spin_once(timeout_sec=DRAIN_IDLE_S)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Init, spin until SIGINT/SIGTERM (or a write error), drain, finalise, shut down."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop, reason = threading.Event(), ["error"]
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        reason[0] = signal.Signals(signum).name
+        stop.set()
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    logger = rclpy.logging.get_logger(f"{NODE_NAMESPACE[1:]}.{NODE_NAME}")
+    try:
+        node = RecorderNode(stop)
+    except (RecorderConfigError, BagError) as err:
+        logger.error(str(err))
+        rclpy.try_shutdown()
+        return 2
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+        _drain(executor, node)
+        node.close(reason[0])
+    except BagError as err:
+        logger.error(str(err))
+        return 2
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
