@@ -26,6 +26,8 @@ class SimNodeParameters:
                                          0.0, 600.0, minimum_open=True)
     startup_timeout_s: float = declared(60.0, "s", "lockstep: wall time to wait at start for the expected "
                                                    "servos to be discovered", 0.0, 3600.0)
+    startup_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. /ddarm/recorder) "
+                                                  "that must be subscribed to every simulator topic before tick 0")
     expected_joints: tuple[str, ...] = declared(JOINTS, "", "joints whose stamped commands lockstep waits for",
                                                 choices=JOINTS)
     passive_joints: tuple[str, ...] = declared((), "", "joints not servoed: bridge open, brake released",

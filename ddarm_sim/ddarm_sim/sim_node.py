@@ -282,14 +282,24 @@ class SimNode(Node):
                 servers |= {(i.node_namespace, i.node_name) for i in infos}
             listeners = {(i.node_namespace, i.node_name)
                          for i in self.get_subscriptions_info_by_topic("/ddarm/joint_states")}
-            if (not missing and servers <= listeners
+            absent = [n for n in self.params.startup_listeners if not self._listens_to_all(n)]
+            if (not missing and not absent and servers <= listeners
                     and self.pub_joints.get_subscription_count() >= len(servers)):
                 return
             if time.monotonic() > deadline:
-                self.get_logger().error(f"servos not discovered within {self.params.startup_timeout_s:g} s "
-                                        f"(no command publisher for {missing}); starting anyway")
+                self.get_logger().error(f"servos or listeners not discovered within "
+                                        f"{self.params.startup_timeout_s:g} s (no command publisher for {missing}, "
+                                        f"not subscribed: {absent}); starting anyway")
                 return
             executor.spin_once(timeout_sec=0.05)
+
+    def _listens_to_all(self, node: str) -> bool:
+        namespace, _, name = node.rpartition("/")
+        namespace = namespace or "/"
+        topics = [pub.topic_name for pub in (self.pub_clock, self.pub_joints, self.pub_truth, self.pub_drive,
+                                             self.pub_status, *self.pub_currents)]
+        return all(any((i.node_namespace, i.node_name) == (namespace, name)
+                       for i in self.get_subscriptions_info_by_topic(topic)) for topic in topics)
 
     def step(self, executor) -> None:
         """One tick in the configured mode."""
