@@ -1,6 +1,7 @@
 """``ddarm_tools``: command-line tools of ddarm, one subcommand each.
 
     ddarm_tools recover BAG [--out DIR]
+    ddarm_tools experiment NAME [--short] [--out DIR]
 
 Each subcommand module provides ``add_parser(subparsers)``, which sets ``func(args) -> exit code``.
 Bad input exits with status 2 and one line naming what is wrong.
@@ -12,8 +13,9 @@ import sys
 
 from .bag import BagError
 from .bag import recover_cmd
+from .experiments import cli as experiment_cmd
 
-COMMANDS = (recover_cmd,)
+COMMANDS = (recover_cmd, experiment_cmd)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -34,6 +34,9 @@ class SeedValue:
     source: str
     seed_consistent: bool = True
     note: str = ""
+    tolerance_pct: float | None = None
+    """When set, reproduced means within this many percent of the seed (measured results of a
+    different machine: the thesis rows); otherwise within one unit of the printed last digit."""
 
 
 def load_seed_values(path: str | Path) -> list[SeedValue]:
@@ -63,6 +66,10 @@ def load_seed_values(path: str | Path) -> list[SeedValue]:
                 raise DesignInputError(f"{where}: {field} must be a finite number, got {number!r}")
         if value.resolution <= 0:
             raise DesignInputError(f"{where}: resolution must be > 0, got {value.resolution}")
+        if value.tolerance_pct is not None and (isinstance(value.tolerance_pct, bool) or
+                                                not isinstance(value.tolerance_pct, (int, float)) or
+                                                not 0 < value.tolerance_pct < 1000):
+            raise DesignInputError(f"{where}: tolerance_pct must be a number in (0, 1000), got {value.tolerance_pct!r}")
         if value.id in seen:
             raise DesignInputError(f"{where}: duplicate id {value.id!r}")
         seen.add(value.id)
@@ -82,14 +89,18 @@ class Comparison:
 
     @property
     def reproduced(self) -> bool:
+        if self.seed.tolerance_pct is not None:
+            return abs(self.error_pct) <= self.seed.tolerance_pct
         slack = self.seed.resolution + 1e-9 * abs(self.seed.seed_value)
         return abs(self.ours - self.seed.seed_value) <= slack
 
     @property
     def verdict(self) -> str:
         if self.reproduced:
-            return "reproduced"
-        return "seed inconsistent" if not self.seed.seed_consistent else "MISMATCH"
+            return "reproduced" if self.seed.tolerance_pct is None else f"within ±{self.seed.tolerance_pct:g} %"
+        if not self.seed.seed_consistent:
+            return "seed inconsistent"
+        return "MISMATCH" if self.seed.tolerance_pct is None else f"outside ±{self.seed.tolerance_pct:g} %"
 
 
 def compare(seeds: list[SeedValue], ours: Mapping[str, tuple[float, str]]) -> list[Comparison]:

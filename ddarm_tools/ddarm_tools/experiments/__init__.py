@@ -1,0 +1,1 @@
+"""Named, reproducible experiments: bring the node graph up, run, record, stop, analyse."""

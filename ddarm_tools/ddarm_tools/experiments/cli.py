@@ -1,0 +1,38 @@
+"""``ddarm_tools experiment NAME [--short] [--out DIR]`` and ``ddarm_tools experiment --list``."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .definition import ExperimentError, list_experiments, load_experiment
+from . import reproduce
+from .runner import run_experiment
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("experiment", help="run a named experiment: graph up, record, stop, analyse")
+    p.add_argument("name", nargs="?", help="experiment name (see --list) or a definition YAML")
+    p.add_argument("--short", action="store_true", help="the short form CI runs")
+    p.add_argument("--out", type=Path, default=Path("runs"), help="where the run directory goes (default runs/)")
+    p.add_argument("--list", action="store_true", help="list the experiments")
+    p.set_defaults(func=_run)
+    r = sub.add_parser("reproduce-thesis", help="run every experiment and write the seed-vs-ours table",
+                       add_help=False)
+    r.add_argument("rest", nargs=argparse.REMAINDER)
+    r.set_defaults(func=lambda a: reproduce.main(a.rest))
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.list or not args.name:
+        print("\n".join(list_experiments()))
+        return 0
+    try:
+        result = run_experiment(load_experiment(args.name), args.out, short=args.short)
+    except (ExperimentError, RuntimeError, FileNotFoundError, TimeoutError) as exc:
+        print(f"ddarm_tools experiment: error: {exc}", file=sys.stderr)
+        return 2
+    for row, value in result.rows.items():
+        print(f"{row}: {value:.4g}")
+    print(f"report: {result.run_dir / 'report.md'}")
+    return 0

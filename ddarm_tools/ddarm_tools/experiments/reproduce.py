@@ -1,0 +1,76 @@
+"""The thesis reproduction table: run every experiment, compare each row with the seed value.
+
+Seed values come from ``config/seed_values_analysis.yaml`` (one file citing the thesis section
+of each figure); a row is "within ±20 %" or "outside ±20 %", and every row outside the band
+carries a note in the report: a model choice or a seed inconsistency, never a per-row tuning.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import yaml
+
+from ddarm_tools.design.arms import tools_config_dir
+from ddarm_tools.design.seeds import Comparison, load_seed_values, markdown_table, write_csv
+
+from .definition import ExperimentError, list_experiments, load_experiment
+from .runner import run_experiment
+
+NOTES_FILE = "thesis_notes.yaml"
+
+
+def seed_file() -> Path:
+    return tools_config_dir() / "seed_values_analysis.yaml"
+
+
+def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path) -> tuple[list[Comparison], list[str]]:
+    """Write thesis.csv and thesis.md; returns the comparisons and the seed rows not measured."""
+    seeds = load_seed_values(seed_file())
+    rows = [Comparison(s, ours[s.id], notes.get(s.id, "")) for s in seeds if s.id in ours]
+    missing = [s.id for s in seeds if s.id not in ours]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_csv(rows, out_dir / "thesis.csv")
+    text = ["# Thesis chapter 7: seed vs ours", "",
+            f"Seed values: `{seed_file().name}` (thesis section per row). Every value below comes from a "
+            "simulated run (`scripts/reproduce_thesis.sh`); nothing is tuned per row.", "", markdown_table(rows)]
+    if missing:
+        text += ["", "Not measured by any experiment: " + ", ".join(f"`{m}`" for m in missing)]
+    (out_dir / "thesis.md").write_text("\n".join(text) + "\n")
+    return rows, missing
+
+
+def load_notes() -> dict[str, str]:
+    path = tools_config_dir() / NOTES_FILE
+    if not path.exists():
+        return {}
+    data = yaml.safe_load(path.read_text()) or {}
+    if not isinstance(data, dict) or not all(isinstance(v, str) for v in data.values()):
+        raise ExperimentError(f"{path}: must map seed row ids to note strings")
+    return data
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="ddarm_tools reproduce-thesis", description=__doc__.split("\n")[0])
+    parser.add_argument("--out", type=Path, default=Path("runs"), help="root of the run directories")
+    parser.add_argument("--short", action="store_true", help="short forms (a smoke test, not a reproduction)")
+    parser.add_argument("experiments", nargs="*", help="only these experiments (default: all)")
+    args = parser.parse_args(argv)
+    ours: dict[str, float] = {}
+    try:
+        for name in args.experiments or list_experiments():
+            result = run_experiment(load_experiment(name), args.out, short=args.short)
+            ours.update(result.rows)
+            print(f"{name}: {result.run_dir}", file=sys.stderr)
+        rows, missing = build_table(ours, load_notes(), args.out / "reproduction")
+    except (ExperimentError, RuntimeError, FileNotFoundError, TimeoutError) as exc:
+        print(f"ddarm_tools reproduce-thesis: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"{'quantity':58s} {'seed':>9s} {'ours':>9s} {'error %':>8s}  verdict")
+    for r in rows:
+        print(f"{r.seed.quantity[:58]:58s} {r.seed.seed_value:9.4g} {r.ours:9.4g} {r.error_pct:+8.1f}  {r.verdict}")
+    if missing:
+        print(f"not measured: {', '.join(missing)}")
+    print(f"table: {args.out / 'reproduction' / 'thesis.md'}")
+    return 0

@@ -1,0 +1,122 @@
+"""Run one experiment: graph up, run for the simulated duration, record, stop, analyse.
+
+Leaves ``runs/<name>-<time>/`` with the bag, per-node params and logs, one directory per
+analysis (metrics.json, PNGs, report.md), and the run's own metrics.json and report.md.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+from ddarm_tools.analysis import cli as analysis_cli
+
+from .definition import JOINTS, Experiment, ExperimentError, arm_name
+from .graph import Graph
+
+RECORDER = "/ddarm/recorder"
+
+
+@dataclass(frozen=True)
+class RunResult:
+    run_dir: Path
+    bag: Path
+    metrics: dict
+    rows: dict[str, float]
+
+
+def _lookup(metrics: dict, dotted: str) -> float:
+    value = metrics
+    for key in dotted.split("."):
+        if not isinstance(value, dict) or key not in value:
+            raise KeyError(dotted)
+        value = value[key]
+    return float(value)
+
+
+def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
+                   env: dict[str, str] | None = None, timeout_factor: float = 30.0) -> RunResult:
+    """Run ``experiment`` (its short form for CI when ``short``) and analyse its bag."""
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
+    run_dir = out_root / f"{experiment.name}{'-short' if short else ''}-{stamp}"
+    run_dir.mkdir(parents=True, exist_ok=False)
+    env = dict(env or os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    duration = experiment.short_duration_s if short else experiment.duration_s
+    arm = arm_name(experiment)
+    graph = Graph(run_dir, env)
+
+    recorder = graph.add("recorder", "ddarm_tools", "recorder_node",
+                         {"output_dir": str(run_dir), "bag_name": "bag", "qos_depth": 1000})
+    servos = [graph.add(f"servo_{joint}", "ddarm_control", "servo_node",
+                        {"use_sim_time": True, "arm": arm, "joint": joint, **params}, namespace=f"/ddarm/{joint}")
+              for joint, params in experiment.servos.items()]
+    others = []
+    if experiment.commander is not None:
+        others.append(graph.add("commander", "ddarm_control", "commander_node",
+                                {"use_sim_time": True, "arm": arm, **experiment.commander}))
+    if experiment.estimator is not None:
+        others.append(graph.add("estimator", "ddarm_torque_estimator", "estimator_node",
+                                {"use_sim_time": True, **experiment.estimator}))
+    sim_params = {"expected_joints": [j for j in JOINTS if j in experiment.servos],
+                  "startup_listeners": [RECORDER], **experiment.sim, "duration_s": duration}
+    sim = graph.add("sim", "ddarm_sim", "sim_node", sim_params)
+    started = time.monotonic()
+    try:
+        graph.start(recorder)
+        for node in servos + others:
+            graph.start(node)
+        graph.start(sim)
+        timeout = 120.0 + timeout_factor * duration
+        try:
+            code = sim.process.wait(timeout)
+        except Exception as exc:
+            raise RuntimeError(f"{experiment.name}: the simulation did not finish within {timeout:.0f} s; "
+                               f"see {sim.log}") from exc
+        if code != 0:
+            raise RuntimeError(f"{experiment.name}: sim_node exited with {code}; see {sim.log}")
+        for node in servos + others:
+            graph.stop(node)
+        if graph.stop(recorder) != 0:
+            raise RuntimeError(f"{experiment.name}: the recorder did not stop cleanly; see {recorder.log}")
+    finally:
+        graph.stop_all()
+    wall_s = time.monotonic() - started
+
+    bag = run_dir / "bag"
+    metrics: dict = {"experiment": experiment.name, "short": short, "duration_s": duration, "wall_s": wall_s,
+                     "analyses": {}}
+    counts = bag / "counts.json"
+    if counts.exists():
+        metrics["recorded_messages"] = json.loads(counts.read_text())
+    for analysis in experiment.analyses:
+        out = run_dir / analysis.name
+        code = analysis_cli.main([analysis.command, "--bag", str(bag), "--out", str(out), *analysis.args])
+        if code != 0:
+            raise RuntimeError(f"{experiment.name}: analysis {analysis.name} failed (exit {code})")
+        metrics["analyses"][analysis.name] = json.loads((out / "metrics.json").read_text())
+    rows = {}
+    for row, dotted in experiment.rows.items():
+        try:
+            rows[row] = _lookup(metrics["analyses"], dotted)
+        except KeyError:
+            raise ExperimentError(f"{experiment.path}: rows.{row}: no metric {dotted!r} in the analyses' output") from None
+    metrics["rows"] = rows
+    (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    _write_report(experiment, run_dir, metrics)
+    return RunResult(run_dir, bag, metrics, rows)
+
+
+def _write_report(experiment: Experiment, run_dir: Path, metrics: dict) -> None:
+    lines = [f"# Experiment {experiment.name}", "", experiment.description, "",
+             f"Source: {experiment.source}. Simulated {metrics['duration_s']:g} s in {metrics['wall_s']:.1f} s wall"
+             f"{' (short CI form)' if metrics['short'] else ''}. Bag: `bag/`; node logs: `logs/`.", ""]
+    if metrics["rows"]:
+        lines += ["| quantity | ours |", "|---|---|"]
+        lines += [f"| {row} | {value:.4g} |" for row, value in metrics["rows"].items()]
+        lines.append("")
+    for analysis in experiment.analyses:
+        lines.append(f"- [{analysis.name}]({analysis.name}/report.md)")
+    (run_dir / "report.md").write_text("\n".join(lines) + "\n")
