@@ -30,6 +30,7 @@ from typing import Any, Mapping
 import numpy as np
 import yaml
 
+from ddarm_description.errors import ParameterError
 from ddarm_description.motors import THREE_PHASE_FACTOR, MotorSpec, SensorSpec
 
 LOG = logging.getLogger(__name__)
@@ -47,14 +48,8 @@ FAULT_SATURATED = 4
 """An ADC channel sat at a rail (0 or full scale): the current is unknown beyond it."""
 
 
-class CalibrationError(ValueError):
+class CalibrationError(ParameterError):
     """A calibration file or value is invalid; names the file and the field at fault."""
-
-    def __init__(self, source: str, field_name: str, problem: str):
-        self.source = str(source)
-        self.field = field_name
-        self.problem = problem
-        super().__init__(f"{self.source}: field '{field_name}': {problem}")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,383 @@
+"""`ddarm_torque_estimator estimator_node`: joint torque from the phase currents, every tick.
+
+Node ``/ddarm/estimator`` (docs/INTERFACES.md). Subscribes ``/ddarm/joint_states`` (resolver angle)
+and ``/ddarm/<joint>/phase_currents`` (raw ADC counts in ``position``), matches them by stamp
+(``matcher.StampMatcher``: a tick is estimated only when every topic has delivered that stamp),
+runs the core (``estimator.TorqueEstimator``) and publishes ``/ddarm/<joint>/torque_estimate``
+(Float64) and ``/ddarm/torque_estimates`` (JointState, stamp = the phase currents' stamp), plus
+``/ddarm/estimator/status`` (DiagnosticArray) every ``status_period_s``.
+
+Policies:
+- Calibration: ``calibration_file`` is loaded at start-up; a missing or malformed file, a joint
+  missing from it, or a motor that is not the joint's refuses the start (exit 2) unless
+  ``allow_uncalibrated`` (then the catalogue calibration is used and the status says UNCALIBRATED).
+  A changed ``calibration_file`` is loaded at once; a bad one is refused and the node keeps its
+  current calibration.
+- Faults (non-finite input, KCL residual above threshold, saturated ADC): the joint's last good
+  estimate is published again (0 Nm before the first good one), never NaN; the status flags the
+  joint as holding and counts the faults.
+- Malformed messages (wrong array lengths, joints missing) are dropped, logged and counted;
+  an incomplete stamp set is dropped and counted once ``match_window`` newer stamps have arrived.
+
+Runs on the EventsExecutor driven by ``spin_once(timeout)``; its ``spin()`` ignores SIGINT in
+rclpy 7.1.6 (docs: /work/shared/ENVIRONMENT.md).
+"""
+from __future__ import annotations
+
+import logging
+import math
+import os
+import signal
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from ddarm_description.parameters import declared
+from ddarm_description.ros_parameters import declare, on_change
+
+from .calibration_run import joint_models
+from .estimator import (FAULT_NONFINITE, FAULT_RESIDUAL, FAULT_SATURATED, Calibration, CalibrationError,
+                        TorqueEstimator, load_calibrations, uncalibrated)
+from .matcher import StampMatcher
+
+NODE_NAME = "estimator"
+NAMESPACE = "/ddarm"
+PACKAGE = "ddarm_torque_estimator"
+SPIN_TIMEOUT_S = 0.1
+LOG_THROTTLE_S = 1.0
+"""Repeated errors of one kind are logged at most once a second (a bad stream arrives at 1 kHz)."""
+JOINT_STATES_KEY = "joint_states"
+FAULT_NAMES = ((FAULT_NONFINITE, "nonfinite"), (FAULT_RESIDUAL, "residual"), (FAULT_SATURATED, "saturated"))
+
+
+@dataclass(frozen=True)
+class EstimatorParameters:
+    calibration_file: str = declared(
+        "calibration_mit_3dof.yaml", "",
+        "calibration YAML written by `calibrate`; a bare file name is looked up in "
+        "share/ddarm_torque_estimator/config")
+    allow_uncalibrated: bool = declared(
+        False, "", "start with the catalogue calibration (App. B offsets and phase order, catalogue Kt, no "
+        "ripple) when the calibration file is missing or malformed; the status then says UNCALIBRATED",
+        read_only=True)
+    arm: str = declared("mit_3dof", "", "arm parameter set giving each joint's catalogue motor", read_only=True)
+    joints: tuple[str, ...] = declared(("joint1", "joint2", "joint3"), "", "joints to estimate", read_only=True)
+    residual_threshold_a: float = declared(
+        0.0, "A", "KCL residual (magnitude of i_a + i_b + i_c) above which a sample is a sensor fault; "
+        "0 = the calibration file's value",
+        0.0, 100.0)
+    flow_correction: bool = declared(True, "", "apply the flow correction (A.i) to the phase currents")
+    ripple_compensation: bool = declared(True, "", "correct the Kt(θ) ripple with the calibrated harmonics")
+    match_window: int = declared(
+        50, "stamps", "an incomplete stamp set (a topic's message missing) is dropped and counted once this "
+        "many newer stamps have arrived",
+        1, 10000, read_only=True)
+    qos_depth: int = declared(100, "messages", "keep-last depth of every subscription and publisher", 1, 10000,
+                              read_only=True)
+    status_period_s: float = declared(0.1, "s", "period of /ddarm/estimator/status", 0.01, 10.0, read_only=True)
+
+    def validate(self) -> str | None:
+        if not self.joints:
+            return "joints must name at least one joint"
+        if len(set(self.joints)) != len(self.joints):
+            return f"joints must be distinct, got {list(self.joints)}"
+        return None
+
+
+class StartupError(RuntimeError):
+    """The node cannot start; the message says why (logged by ``main``)."""
+
+
+def resolve_calibration_path(name: str) -> Path:
+    """A bare file name is a shipped calibration (share/<package>/config); any path is used as given."""
+    if os.sep in name:
+        return Path(name)
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
+    try:
+        return Path(get_package_share_directory(PACKAGE)) / "config" / name
+    except PackageNotFoundError:
+        return Path(name)
+
+
+@dataclass
+class _Joint:
+    """Per-joint estimator state."""
+    name: str
+    estimator: TorqueEstimator
+    calibrated: bool
+    last_good_nm: float = 0.0
+    holding: bool = False
+    held_in_a_row: int = 0
+    faults: dict[str, int] | None = None
+    period_faults: int = 0
+    last_residual_a: float = 0.0
+    period_max_residual_a: float = 0.0
+    publisher: Any = None
+
+
+class EstimatorNode(Node):
+    """Stamp matching, estimation and publication; see the module docstring for the policies."""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(NODE_NAME, namespace=NAMESPACE, **kwargs)
+        try:
+            self.params = declare(self, EstimatorParameters)
+            self._motors, self._sensors = joint_models(self.params.arm, self.params.joints)
+        except ValueError as exc:
+            raise StartupError(str(exc)) from None
+        # The core logs every non-finite sample; at 1 kHz the node's throttled log replaces that.
+        logging.getLogger("ddarm_torque_estimator.estimator").setLevel(logging.CRITICAL)
+        p = self.params
+        # as loaded, before the residual-threshold override (re-applied on every parameter change)
+        self._loaded, self._calibration_note = self._load(p)
+        self._joints = {j: _Joint(j, self._estimator(self._loaded[j][0], p), self._loaded[j][1],
+                                  faults={name: 0 for _, name in FAULT_NAMES}) for j in p.joints}
+        on_change(self, lambda: self.params, self._apply)
+
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=p.qos_depth, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+        self._matcher = StampMatcher((JOINT_STATES_KEY,) + p.joints, p.match_window)
+        self._index_cache: tuple[tuple[str, ...], list[int] | None] = ((), None)
+        self._malformed = 0
+        self._published = 0
+        self._period = {"malformed": 0, "dropped": 0, "busy_s": 0.0, "max_s": 0.0, "count": 0}
+        self._last_error_log: dict[str, float] = {}
+        for joint in self._joints.values():
+            joint.publisher = self.create_publisher(Float64, f"/ddarm/{joint.name}/torque_estimate", qos)
+        self._estimates_pub = self.create_publisher(JointState, "/ddarm/torque_estimates", qos)
+        self._status_pub = self.create_publisher(DiagnosticArray, "/ddarm/estimator/status", qos)
+        self.create_subscription(JointState, "/ddarm/joint_states", self._on_joint_states, qos)
+        for j in p.joints:
+            self.create_subscription(JointState, f"/ddarm/{j}/phase_currents", self._phase_callback(j), qos)
+        self.create_timer(p.status_period_s, self._publish_status)
+        state = "calibrated" if all(j.calibrated for j in self._joints.values()) else "UNCALIBRATED"
+        self.get_logger().info(f"estimating {', '.join(p.joints)} ({state}: {self._calibration_note})")
+
+    # ------------------------------------------------------------------ calibration
+    def _load(self, p: EstimatorParameters, *, startup: bool = True) -> tuple[dict[str, tuple[Calibration, bool]], str]:
+        """{joint: (calibration, calibrated?)} and a note for the status. Raises StartupError when the
+        file cannot serve every joint, unless uncalibrated running is allowed at start-up."""
+        path = resolve_calibration_path(p.calibration_file)
+        problem = None
+        try:
+            loaded = load_calibrations(path)
+            missing = [j for j in p.joints if j not in loaded]
+            if missing:
+                problem = f"{path}: no calibration for joint {missing} (has {sorted(loaded)})"
+            for j in p.joints:
+                c = loaded.get(j)
+                if c is not None and (c.motor != self._motors[j].name or c.pole_pairs != self._motors[j].pole_pairs):
+                    problem = (f"{path}: joint {j} is calibrated for motor {c.motor} ({c.pole_pairs} pole pairs), "
+                               f"the arm has {self._motors[j].name} ({self._motors[j].pole_pairs})")
+        except CalibrationError as exc:
+            loaded, problem = {}, str(exc)
+        if problem is None:
+            return {j: (loaded[j], True) for j in p.joints}, str(path)
+        if not (startup and p.allow_uncalibrated):
+            raise StartupError(f"calibration refused: {problem}")
+        self.get_logger().error(f"{problem}; running UNCALIBRATED (allow_uncalibrated) where the file does not serve")
+        out = {}
+        for j in p.joints:
+            usable = j in loaded and loaded[j].motor == self._motors[j].name
+            out[j] = (loaded[j], True) if usable else (uncalibrated(self._motors[j], self._sensors, j), False)
+        return out, problem
+
+    def _estimator(self, cal: Calibration, p: EstimatorParameters) -> TorqueEstimator:
+        if p.residual_threshold_a > 0.0:
+            cal = cal.with_changes(residual_threshold_a=p.residual_threshold_a)
+        return TorqueEstimator(cal, self._sensors, flow_correction=p.flow_correction,
+                               ripple_compensation=p.ripple_compensation)
+
+    def _apply(self, new: EstimatorParameters) -> str | None:
+        """A parameter change: reload the file if it changed and rebuild every estimator, or refuse
+        with the reason (the node then keeps its current calibration)."""
+        if new.calibration_file != self.params.calibration_file:
+            try:
+                loaded, note = self._load(new, startup=False)
+            except StartupError as exc:
+                return str(exc)
+        else:
+            loaded, note = self._loaded, self._calibration_note
+        for j, state in self._joints.items():
+            cal, ok = loaded[j]
+            state.estimator, state.calibrated = self._estimator(cal, new), ok
+        self._loaded, self._calibration_note, self.params = loaded, note, new
+        self.get_logger().info(f"parameters applied; calibration {note}")
+        return None
+
+    # ------------------------------------------------------------------ input
+    def _log_error(self, kind: str, text: str) -> None:
+        now = time.monotonic()
+        if now - self._last_error_log.get(kind, -math.inf) >= LOG_THROTTLE_S:
+            self._last_error_log[kind] = now
+            self.get_logger().error(text)
+
+    def _on_joint_states(self, msg: JointState) -> None:
+        names = tuple(msg.name)
+        cached, index = self._index_cache
+        if names != cached:
+            index = [names.index(j) for j in self.params.joints] if all(j in names for j in self.params.joints) else None
+            self._index_cache = (names, index)
+        if index is None or len(msg.position) != len(names):
+            self._malformed_input("/ddarm/joint_states", f"names {list(names)} with {len(msg.position)} positions; "
+                                  f"need every joint of {list(self.params.joints)} with a position")
+            return
+        position = msg.position
+        self._offer(JOINT_STATES_KEY, msg, [float(position[i]) for i in index])
+
+    def _phase_callback(self, joint: str):
+        topic = f"/ddarm/{joint}/phase_currents"
+
+        def on_phase_currents(msg: JointState) -> None:
+            if len(msg.position) != 3:
+                self._malformed_input(topic, f"{len(msg.position)} ADC counts in position; need 3 (phases a, b, c)")
+                return
+            self._offer(joint, msg, msg.position)
+        return on_phase_currents
+
+    def _malformed_input(self, topic: str, text: str) -> None:
+        self._malformed += 1
+        self._period["malformed"] += 1
+        self._log_error(f"malformed {topic}", f"dropped malformed message on {topic}: {text}")
+
+    def _offer(self, key: str, msg: JointState, value: Any) -> None:
+        stamp = msg.header.stamp
+        before = self._matcher.dropped
+        complete = self._matcher.add(key, stamp.sec * 1_000_000_000 + stamp.nanosec, value)
+        if self._matcher.dropped != before:
+            self._period["dropped"] += self._matcher.dropped - before
+            self._log_error("unmatched", f"dropped {self._matcher.dropped} stamp(s) so far that never matched on "
+                            f"every topic (joint_states + phase currents of {list(self.params.joints)})")
+        if complete is not None:
+            self._estimate(msg.header.stamp, complete)
+
+    # ------------------------------------------------------------------ estimation
+    def _estimate(self, stamp: Any, sample: dict[str, Any]) -> None:
+        start = time.perf_counter()
+        angles = sample[JOINT_STATES_KEY]
+        out = JointState()
+        out.header.stamp = stamp
+        out.name = list(self.params.joints)
+        efforts = []
+        for k, (name, joint) in enumerate(self._joints.items()):
+            est = joint.estimator.estimate(np.asarray(sample[name], dtype=float), np.asarray(angles[k]))
+            fault = int(est.fault)
+            residual = float(est.residual_a)
+            joint.last_residual_a = residual
+            joint.period_max_residual_a = max(joint.period_max_residual_a, abs(residual))
+            if fault:
+                joint.holding = True
+                joint.held_in_a_row += 1
+                joint.period_faults += 1
+                for bit, label in FAULT_NAMES:
+                    if fault & bit:
+                        joint.faults[label] += 1
+                self._log_error(f"fault {name}", f"{name}: {self._fault_text(fault)} at stamp "
+                                f"{stamp.sec}.{stamp.nanosec:09d}; publishing the last good estimate "
+                                f"{joint.last_good_nm:.3f} Nm")
+            else:
+                joint.holding = False
+                joint.held_in_a_row = 0
+                joint.last_good_nm = float(est.torque_nm)
+            value = joint.last_good_nm
+            efforts.append(value)
+            joint.publisher.publish(Float64(data=value))
+        out.effort = efforts
+        self._estimates_pub.publish(out)
+        self._published += 1
+        busy = time.perf_counter() - start
+        p = self._period
+        p["busy_s"] += busy
+        p["max_s"] = max(p["max_s"], busy)
+        p["count"] += 1
+
+    @staticmethod
+    def _fault_text(fault: int) -> str:
+        return ", ".join({"nonfinite": "non-finite current or angle", "residual": "KCL residual above threshold",
+                          "saturated": "ADC at a rail"}[label] for bit, label in FAULT_NAMES if fault & bit)
+
+    # ------------------------------------------------------------------ status
+    def _publish_status(self) -> None:
+        msg = DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        p, m = self._period, self._matcher
+        calibrated = all(j.calibrated for j in self._joints.values())
+        level, text = DiagnosticStatus.OK, "calibrated"
+        if not calibrated:
+            level, text = DiagnosticStatus.WARN, "UNCALIBRATED: " + self._calibration_note
+        if p["dropped"] or p["malformed"]:
+            level = DiagnosticStatus.ERROR
+            text = f"{p['dropped']} unmatched stamp(s) dropped, {p['malformed']} malformed message(s) this period; " + text
+        values = {"calibrated": str(calibrated).lower(), "calibration": self._calibration_note,
+                  "published": self._published, "matched": m.matched, "unmatched_dropped": m.dropped,
+                  "malformed": self._malformed, "duplicates": m.duplicates, "pending": m.pending,
+                  "mean_processing_us": f"{1e6 * p['busy_s'] / p['count']:.1f}" if p["count"] else "",
+                  "max_processing_us": f"{1e6 * p['max_s']:.1f}" if p["count"] else ""}
+        msg.status.append(_status(level, f"{NAMESPACE}/{NODE_NAME}", text, "", values))
+        for name, j in self._joints.items():
+            c = j.estimator.calibration
+            jl, jt = DiagnosticStatus.OK, "ok"
+            if j.period_faults or not j.calibrated:
+                jl, jt = DiagnosticStatus.WARN, f"{j.period_faults} faulty sample(s) this period" if j.period_faults \
+                    else "UNCALIBRATED"
+            if j.holding:
+                jl, jt = DiagnosticStatus.ERROR, f"holding last good estimate for {j.held_in_a_row} sample(s)"
+            values = {"calibrated": str(j.calibrated).lower(), "motor": c.motor,
+                      "estimate_nm": f"{j.last_good_nm:.4f}", "holding": str(j.holding).lower(),
+                      "held_in_a_row": j.held_in_a_row, "kcl_residual_a": f"{j.last_residual_a:.4f}",
+                      "max_kcl_residual_a": f"{j.period_max_residual_a:.4f}",
+                      "residual_threshold_a": f"{c.residual_threshold_a:.4f}",
+                      **{f"faults_{k}": v for k, v in j.faults.items()}}
+            msg.status.append(_status(jl, f"{NAMESPACE}/{NODE_NAME}/{name}", jt, name, values))
+            j.period_faults = 0
+            j.period_max_residual_a = 0.0
+        self._period = {"malformed": 0, "dropped": 0, "busy_s": 0.0, "max_s": 0.0, "count": 0}
+        self._status_pub.publish(msg)
+
+
+def _status(level: int, name: str, message: str, hardware_id: str, values: dict[str, Any]) -> DiagnosticStatus:
+    return DiagnosticStatus(level=level, name=name, message=message, hardware_id=hardware_id,
+                            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+
+
+def main(args: list[str] | None = None) -> int:
+    """Init, spin until SIGINT/SIGTERM, shut down. Exit 2 when the node refuses to start."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    logger = rclpy.logging.get_logger(f"{NAMESPACE.strip('/')}.{NODE_NAME}")
+    try:
+        node = EstimatorNode()
+    except StartupError as exc:
+        logger.error(f"not starting: {exc}")
+        rclpy.try_shutdown()
+        return 2
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,88 @@
+"""Test publisher for the estimator node tests (run as a process): the sim's sensor topics at 1 kHz.
+
+Publishes ``/ddarm/joint_states`` (joints 1-3, resolver angles) and ``/ddarm/<joint>/phase_currents``
+(raw ADC counts in ``position``) of joints 2 and 3 from ``estimator_testutil.tick_sample``. Waits
+until the node subscribes to every topic, publishes ``--ticks`` ticks paced at ``--rate``, waits
+until every message is acknowledged, prints ``published N`` and exits. Exit 3: no subscriber.
+
+Modes: ``good``; ``bad`` = NaN counts on joint2 every NAN_EVERY ticks, joint3 stamped half a tick
+late on ticks [100, 110) (they never match), and a 2-element phase-current message for joint2 on
+ticks [200, 205) (malformed).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import rclpy
+from rclpy.duration import Duration
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+
+from estimator_testutil import ALL_JOINTS, JOINTS, chains, is_nan_tick, tick_sample
+
+QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                 durability=DurabilityPolicy.VOLATILE)
+MATCH_TIMEOUT_S = 30.0
+UNMATCHED_TICKS = range(100, 110)
+MALFORMED_TICKS = range(200, 205)
+
+
+def joint_state(stamp_ns: int, names, position) -> JointState:
+    msg = JointState()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns, 10**9)
+    msg.name = list(names)
+    msg.position = [float(v) for v in position]
+    return msg
+
+
+def main() -> None:
+    p = argparse.ArgumentParser()
+    p.add_argument("--ticks", type=int, required=True)
+    p.add_argument("--seed", type=int, required=True)
+    p.add_argument("--mode", choices=("good", "bad"), required=True)
+    p.add_argument("--rate", type=float, default=1000.0)
+    a = p.parse_args()
+    rclpy.init()
+    node = rclpy.create_node("estimator_testpub")
+    states = node.create_publisher(JointState, "/ddarm/joint_states", QOS)
+    phases = {j: node.create_publisher(JointState, f"/ddarm/{j}/phase_currents", QOS) for j in JOINTS}
+    pubs = [states, *phases.values()]
+    deadline = time.monotonic() + MATCH_TIMEOUT_S
+    while not all(x.get_subscription_count() > 0 for x in pubs):
+        if time.monotonic() > deadline:
+            print("no subscriber within the timeout", flush=True)
+            sys.exit(3)
+        time.sleep(0.005)
+    the_chains = chains()
+    samples = [tick_sample(k, a.seed, the_chains) for k in range(a.ticks)]
+    period = 1.0 / a.rate
+    start = time.perf_counter()
+    for k, s in enumerate(samples):
+        angles = [s.resolver_rad.get(j, 0.0) for j in ALL_JOINTS]
+        states.publish(joint_state(s.stamp_ns, ALL_JOINTS, angles))
+        for j in JOINTS:
+            counts = list(s.adc_counts[j])
+            stamp = s.stamp_ns
+            if a.mode == "bad":
+                if j == "joint2" and is_nan_tick(k):
+                    counts[1] = float("nan")
+                if j == "joint3" and k in UNMATCHED_TICKS:
+                    stamp += 500_000
+                if j == "joint2" and k in MALFORMED_TICKS:
+                    counts = counts[:2]
+            phases[j].publish(joint_state(stamp, ("phase_a", "phase_b", "phase_c")[:len(counts)], counts))
+        # pace against the start so that jitter does not accumulate
+        delay = start + (k + 1) * period - time.perf_counter()
+        if delay > 0:
+            time.sleep(delay)
+    for x in pubs:
+        x.wait_for_all_acked(Duration(seconds=10))
+    print(f"published {a.ticks}", flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main()
