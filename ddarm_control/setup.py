@@ -21,7 +21,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            
+            'servo_node = ddarm_control.servo_node:main',
+            'commander_node = ddarm_control.commander_node:main',
         ],
     },
 )

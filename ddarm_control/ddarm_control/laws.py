@@ -99,7 +99,7 @@ class JointServo:
         self.upper_rad = float(self.arm.upper[self.index])
         self.nominal_configuration = nominal_configuration(self.arm)
         self._configuration = self.nominal_configuration.copy()
-        self._mode = Mode(params.initial_mode)
+        self._mode = Mode(params.mode)
         self._reference: _Reference | None = None
         self._hold_position_rad: float | None = None
         self._last_output_a = 0.0
@@ -140,7 +140,8 @@ class JointServo:
         self._update_inertia()
 
     def set_parameters(self, params: ServoParameters) -> str | None:
-        """Apply new parameters at run time; returns the reason when refused (nothing changes)."""
+        """Apply new parameters at run time; returns the reason when refused (nothing changes).
+        ``params.mode`` is only the start-up mode: switch at run time with ``set_mode``."""
         reason = params.validate()
         if reason:
             return reason
@@ -345,16 +346,22 @@ class JointServo:
         if self._reference is None:
             # before any good reference: hold where the joint is
             self._reference = _Reference(position, 0.0, 0.0, 0.0)
-        reason = None
-        if not _finite(reference, velocity, acceleration, feedforward):
-            reason = "reference, its derivatives and the feedforward must be finite"
-        elif self._mode is not Mode.TORQUE and not self.lower_rad <= reference <= self.upper_rad:
-            reason = (f"reference {reference:.6g} rad outside the joint range "
-                      f"[{self.lower_rad:.6g}, {self.upper_rad:.6g}] rad")
+        reason = self.reference_problem(reference, velocity, acceleration, feedforward)
         if reason is None:
             self._reference = _Reference(float(reference), float(velocity), float(acceleration),
                                          float(feedforward))
         return reason
+
+    def reference_problem(self, reference: float, velocity: float = 0.0, acceleration: float = 0.0,
+                          feedforward: float = 0.0) -> str | None:
+        """Why this reference would be refused in the current mode, or None (the check ``step``
+        applies; the node also runs it on arrival to log a refused topic reference at once)."""
+        if not _finite(reference, velocity, acceleration, feedforward):
+            return "reference, its derivatives and the feedforward must be finite"
+        if self._mode is not Mode.TORQUE and not self.lower_rad <= reference <= self.upper_rad:
+            return (f"reference {reference:.6g} rad outside the joint range "
+                    f"[{self.lower_rad:.6g}, {self.upper_rad:.6g}] rad")
+        return None
 
     def _emit(self, command: float, error: float, saturated: bool, rejected: str | None) -> ServoOutput:
         self._last_output_a = command

@@ -47,7 +47,8 @@ class ServoParameters:
     joint: str = _p("joint1", "", "joint this servo drives (a joint name of the arm)")
     period_s: float = _p(0.001, "s", "sampling period of the servo, simulated time", 0.0, 0.1,
                          minimum_open=True)
-    initial_mode: str = _p(Mode.PASSIVE.value, "", "mode at start-up", choices=_MODES)
+    mode: str = _p(Mode.PASSIVE.value, "", "servo mode at start-up; the servo node also switches to a new "
+                                           "value at run time (`ros2 param set`), bumpless", choices=_MODES)
     position_law: str = _p(PositionLaw.LINEAR.value, "",
                            "position term of the PV/PVA laws: floating point, or the App. C counts law",
                            choices=_LAWS)

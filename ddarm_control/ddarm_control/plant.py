@@ -173,7 +173,7 @@ def step_response(joint: str, mode: Mode, step_rad: float, *, arm_name: str = "m
     """Step of ``step_rad`` at 20 ms from the nominal configuration, on the single-joint plant with
     J = G_ii(nominal) and no gravity (the decoupled arm's joint seen alone)."""
     arm = load_arm(arm_name)
-    params = (params or ServoParameters()).with_changes(arm=arm_name, joint=joint, initial_mode=mode.value)
+    params = (params or ServoParameters()).with_changes(arm=arm_name, joint=joint, mode=mode.value)
     servo = JointServo(params, arm)
     q0 = nominal_configuration(arm)
     start = float(q0[servo.index])

@@ -81,7 +81,7 @@ def test_large_step_with_full_sensors_settles():
 
 # ---------------------------------------------------------------- bumpless switching
 def _switch_run(bumpless_time_s: float):
-    s = servo("joint2", initial_mode="position", bumpless_time_s=bumpless_time_s)
+    s = servo("joint2", mode="position", bumpless_time_s=bumpless_time_s)
     q0 = nominal_configuration(ARM)[1]
     plant = SingleJointPlant(s.drive, s.inertia_kg_m2, angle_rad=q0, sensors=TACH_ONLY,
                              rng=np.random.default_rng(3))
@@ -109,7 +109,7 @@ def test_mode_switch_during_motion_is_bumpless():
 
 
 def test_passive_is_zero_and_hold_keeps_position():
-    s = servo("joint2", initial_mode="passive")
+    s = servo("joint2", mode="passive")
     out = s.step(0.0, 1.0, 0.0, 0.0, 0.0, 1.2, 0.0, 0.0)
     assert out.current_command_a == 0.0 and out.mode is Mode.PASSIVE
     assert s.set_mode("hold") is None
@@ -121,7 +121,7 @@ def test_passive_is_zero_and_hold_keeps_position():
 
 
 def test_torque_mode_tracks_the_estimate():
-    s = servo("joint2", initial_mode="torque")
+    s = servo("joint2", mode="torque")
     plant = SingleJointPlant(s.drive, s.inertia_kg_m2, angle_rad=1.5, sensors=TACH_ONLY,
                              load_torque=lambda _th: 0.0)
     demand, est = 40.0, []
@@ -138,7 +138,7 @@ def test_torque_mode_tracks_the_estimate():
 # ---------------------------------------------------------------- input checks
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, 3.0, 0.1])
 def test_bad_reference_is_refused_and_last_good_kept(bad):
-    s = servo("joint2", initial_mode="position")
+    s = servo("joint2", mode="position")
     s.step(0.0, 1.0, 0.0, 0.0, 0.0, 1.1, 0.0, 0.0)
     out = s.step(0.001, 1.0, 0.0, 0.0, 0.0, bad, 0.0, 0.0)       # joint2 range is 20°..160°
     assert out.reference_rejected
@@ -147,7 +147,7 @@ def test_bad_reference_is_refused_and_last_good_kept(bad):
 
 
 def test_stale_joint_state_puts_the_joint_in_hold():
-    s = servo("joint2", initial_mode="position", stale_periods=5)
+    s = servo("joint2", mode="position", stale_periods=5)
     for k in range(3):
         out = s.step(k * 1e-3, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, measurement_stamp=k * 1e-3)
     assert out.mode is Mode.POSITION and not out.stale
@@ -165,7 +165,7 @@ def test_stale_joint_state_puts_the_joint_in_hold():
 
 
 def test_current_command_is_clamped_at_the_motor_limit():
-    s = servo("joint2", initial_mode="position_accel", bumpless_time_s=0.0)
+    s = servo("joint2", mode="position_accel", bumpless_time_s=0.0)
     out = s.step(0.0, 1.0, -50.0, 0.0, 0.0, 1.0, 0.0, 0.0)
     assert out.saturated
     assert abs(out.current_command_a) == pytest.approx(s.drive.motor.instantaneous_current_a)
@@ -173,7 +173,7 @@ def test_current_command_is_clamped_at_the_motor_limit():
 
 # ---------------------------------------------------------------- App. C law
 def test_app_c_law_uses_counts_clamp_and_gain():
-    s = servo("joint2", initial_mode="position", position_law="app_c", bumpless_time_s=0.0,
+    s = servo("joint2", mode="position", position_law="app_c", bumpless_time_s=0.0,
               kv_scale=0.0, appc_gain_max_ratio=3.0)
     lsb = 2 * math.pi / 65536
     amps_per_count = s.amps_per_dac_count
@@ -185,7 +185,7 @@ def test_app_c_law_uses_counts_clamp_and_gain():
     assert out.current_command_a == pytest.approx(round(nominal * 8) * amps_per_count)
     assert not out.saturated
     # between the limits the gain is linear in |e|: at 136 counts, ratio 1 + 2·(120/240) = 2
-    s2 = servo("joint2", initial_mode="position", position_law="app_c", bumpless_time_s=0.0,
+    s2 = servo("joint2", mode="position", position_law="app_c", bumpless_time_s=0.0,
                kv_scale=0.0, kp_scale=0.01, appc_gain_max_ratio=3.0)
     nominal2 = s2.torque_gains_nm(Mode.POSITION)[0] * lsb * s2.loop.amps_per_nm / amps_per_count
     out = s2.step(0.0, base + 0.5 * lsb, 0.0, 0.0, 0.0, base + 136.5 * lsb, 0.0, 0.0)
@@ -198,7 +198,7 @@ def test_app_c_law_uses_counts_clamp_and_gain():
 
 # ---------------------------------------------------------------- parameters
 @pytest.mark.parametrize("change, word", [({"kp_scale": -1.0}, "kp_scale"), ({"period_s": 0.0}, "period_s"),
-                                          ({"initial_mode": "fly"}, "initial_mode"),
+                                          ({"mode": "fly"}, "mode"),
                                           ({"stale_periods": 2.5}, "integer"),
                                           ({"appc_error_low_counts": 300}, "exceed"),
                                           ({"pva_pole_ratio": 0.2}, "pva_pole_ratio")])

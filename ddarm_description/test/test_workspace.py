@@ -32,13 +32,14 @@ def test_package_imports(name):
 
 
 def test_core_modules_do_not_import_rclpy():
-    """Core logic is pure Python + numpy; only node modules (``*_node.py``) and the shared
-    parameter adapter (``ros_parameters.py``) may import rclpy."""
+    """Core logic is pure Python + numpy; only node modules (``*_node.py``) and ROS adapters
+    (``ros_*.py``) may import rclpy. ``rclpy.serialization`` (CDR bytes for bag writing, no node
+    machinery) is allowed anywhere."""
     offenders = []
     for path in ROOT.glob("ddarm_*/ddarm_*/**/*.py"):
-        if path.stem.endswith("_node") or path.stem == "ros_parameters":
+        if path.stem.endswith("_node") or path.stem.startswith("ros_"):
             continue
-        if re.search(r"^\s*(import|from)\s+rclpy", path.read_text(), re.M):
+        if re.search(r"^\s*(import\s+rclpy|from\s+rclpy(?!\.serialization\b))", path.read_text(), re.M):
             offenders.append(str(path.relative_to(ROOT)))
     assert not offenders
 

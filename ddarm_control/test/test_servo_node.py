@@ -1,0 +1,182 @@
+"""The servo node as its own process against FakeSim (lockstep over real DDS), tick by tick."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from std_msgs.msg import Float64
+
+from control_graph_kit import FakeSim, RosSide, domain_id, servo_process
+from ddarm_control.plant import step_metrics
+from ddarm_control.ros_common import QOS
+
+pytestmark = pytest.mark.integration
+DOMAIN = domain_id(0)
+NODE = "/ddarm/joint2/servo"
+J2 = 1          # joint2's index in the arm's joint vector
+
+
+@pytest.fixture
+def graph():
+    g = RosSide(DOMAIN)
+    yield g
+    g.close()
+
+
+@pytest.fixture
+def servo(tmp_path):
+    procs = []
+
+    def start(**params):
+        p = servo_process(tmp_path, DOMAIN, "joint2", **params)
+        procs.append(p)
+        return p
+    yield start
+    for p in procs:
+        # every run also checks the clean stop: SIGINT ends the EventsExecutor loop with status 0
+        assert p.stop() == 0, p.text()
+
+
+def refs(fn):
+    """Commander references of joint2 from fn(t) -> (r, ṙ, r̈); the other joints hold."""
+    def references(t):
+        r, rd, rdd = fn(t)
+        return np.array([0.0, r, 0.0]), np.array([0.0, rd, 0.0]), np.array([0.0, rdd, 0.0])
+    return references
+
+
+def test_answers_each_tick_once_and_settles_a_step(graph, servo):
+    sim = None
+    step, t_step = 5.0e-4, 0.02
+
+    def fn(t):
+        return sim.q0[J2] + (step if t >= t_step else 0.0), 0.0, 0.0
+    sim = FakeSim(graph, ["joint2"], references=refs(fn))
+    servo(mode="position_accel", reference_source="commander")
+    sim.wait_ready()
+    sim.step(150)
+    stamps = [a.stamp_ns for a in sim.answers["joint2"]]
+    assert stamps == [k * 1_000_000 for k in range(150)], "each tick answered once, stamped like its state"
+    assert sim.timeouts == 0
+    graph.spin_until(lambda: sim.floats["joint2"] >= 150, 5.0)
+    assert sim.floats["joint2"] == 150, "the Float64 form accompanies every stamped command"
+    t, a, _ = sim.series("joint2")
+    m = step_metrics(t, a, sim.q0[J2], step, t_step)
+    # the pure-core figures for this plant (CONTROL.md §2, ideal sensors): settling 21 ms, no
+    # overshoot; the node reads |i| from the phases and the sign from its request, which may
+    # only move these slightly: 30 ms and 2 % are the margins
+    assert m.settling_s <= 0.030 and m.overshoot_fraction < 0.02, m
+
+
+def test_parameters_are_validated_and_mode_switches(graph, servo):
+    sim = FakeSim(graph, ["joint2"])
+    servo(mode="position", reference_source="topic")
+    sim.wait_ready()
+    sim.step(5)
+    ok, reason = graph.set_parameter(NODE, "kp_scale", -1.0)
+    assert not ok and "kp_scale" in reason and "range" in reason   # ROS range check of the declaration
+    ok, reason = graph.set_parameter(NODE, "period_s", 0.0)
+    assert not ok and "period_s" in reason
+    ok, reason = graph.set_parameter(NODE, "mode", "fly")
+    assert not ok and "mode" in reason
+    ok, reason = graph.set_parameter(NODE, "joint", "joint1")
+    assert not ok and "cannot change" in reason
+    assert graph.get_parameter(NODE, "kp_scale") == 1.0
+    assert graph.set_parameter(NODE, "kv_scale", 1.2) == (True, "")
+    assert graph.set_parameter(NODE, "mode", "position_accel") == (True, "")
+    assert graph.get_parameter(NODE, "mode") == "position_accel"
+    sim.step(5)
+    assert sim.timeouts == 0 and len(sim.answers["joint2"]) == 10
+
+
+def test_mode_switch_during_motion_is_bumpless(graph, servo):
+    sim = None
+
+    def fn(t):      # a 2 Hz sine of 20 mrad: moving, but inside the linear range of both laws
+        w = 2 * math.pi * 2.0
+        return sim.q0[J2] + 0.02 * math.sin(w * t), 0.02 * w * math.cos(w * t), -0.02 * w * w * math.sin(w * t)
+    sim = FakeSim(graph, ["joint2"], references=refs(fn))
+    servo(mode="position", reference_source="commander")
+    sim.wait_ready()
+    sim.step(300)
+    for mode in ("position_accel", "position"):
+        assert graph.set_parameter(NODE, "mode", mode) == (True, "")
+        sim.step(150)
+    _, _, c = sim.series("joint2")
+    di = np.abs(np.diff(c))
+    for switch in (300, 450):
+        before = di[switch - 51:switch - 1].max()
+        # bound (as the core's test, CONTROL.md §3): the change across the switch is at most twice
+        # the largest sample-to-sample change of the 50 ms before it
+        assert di[switch - 1] <= 2.0 * before, (switch, di[switch - 1], before)
+
+
+def test_every_bad_input_is_logged_and_the_servo_keeps_answering(graph, servo):
+    bad_ticks = {}
+
+    def fn(t):
+        k = round(t * 1000)
+        return (math.nan if k == 30 else sim.q0[J2] + (9.0 if k == 31 else 0.0)), 0.0, 0.0
+    sim = FakeSim(graph, ["joint2"], references=refs(fn))
+    p = servo(mode="position_accel", reference_source="commander")
+
+    def js_hook(k, m):
+        if k == 40:
+            m.name = ["a", "b", "c"]                # joint2 missing
+        if k == 41:
+            m.position = [0.0, math.nan, 0.0]       # a non-finite reading
+        bad_ticks[k] = True
+        return True
+
+    def pc_hook(k, m):
+        if k == 42:
+            m.effort = [1.0, 2.0]                   # two phases
+        return True
+    sim.joint_state_hook, sim.phase_hook = js_hook, pc_hook
+    sim.wait_ready()
+    sim.step(60)
+    assert graph.set_parameter(NODE, "reference_source", "topic") == (True, "")
+    pub = graph.node.create_publisher(Float64, "/ddarm/joint2/reference", QOS)
+    pub_t = graph.node.create_publisher(Float64, "/ddarm/joint2/torque_reference", QOS)
+    assert graph.spin_until(lambda: pub.get_subscription_count() and pub_t.get_subscription_count(), 30.0)
+    for v in (math.nan, math.inf, -100.0):
+        pub.publish(Float64(data=v))
+    pub_t.publish(Float64(data=math.inf))
+    sim.step(20)
+    log = p.text()
+    assert "refused reference at 30000000 ns: reference, its derivatives" in log
+    assert "refused reference at 31000000 ns: reference 10.5708 rad outside the joint range" in log
+    assert "ignored /ddarm/joint_states stamped 40000000 ns" in log
+    assert "non-finite joint state stamped 41000000 ns" in log
+    assert "ignored /ddarm/joint2/phase_currents stamped 42000000 ns" in log
+    assert log.count("refused /ddarm/joint2/reference") == 3
+    assert "refused /ddarm/joint2/torque_reference inf Nm" in log
+    # the graph kept running: every tick was answered at once (no lockstep timeout), stamped like its state
+    stamps = [a.stamp_ns // 1_000_000 for a in sim.answers["joint2"]]
+    assert stamps == list(range(80)) and sim.timeouts == 0
+    assert p.proc.poll() is None
+    _, a, _ = sim.series("joint2")
+    assert abs(a[-1] - sim.q0[J2]) < 1e-3, "the last good reference was kept throughout"
+
+
+def test_stale_joint_states_put_the_joint_in_hold(graph, servo):
+    sim = FakeSim(graph, ["joint2"])
+    p = servo(mode="position", reference_source="topic", stale_periods=5)
+    sim.joint_state_hook = lambda k, m: not 20 <= k < 30     # ten ticks without joint states
+    sim.wait_ready()
+    sim.timeout_s = 0.3
+    sim.step(40)
+    answered = [a.stamp_ns // 1_000_000 for a in sim.answers["joint2"]]
+    # ticks 20-24 are within 5.5 periods of the last state (19): not answered, the sim times out;
+    # from tick 25 (6 periods) on the servo answers the clock's tick, in hold
+    assert answered == list(range(20)) + list(range(25, 40)), answered
+    assert graph.get_parameter(NODE, "mode") == "hold", "the forced hold shows in the mode parameter"
+    assert "mode position -> hold (joint state stale)" in p.text()
+    assert graph.set_parameter(NODE, "mode", "position") == (True, ""), "fresh again: servoing is accepted"
+
+
+def test_stops_cleanly_on_sigint(graph, tmp_path):
+    p = servo_process(tmp_path, DOMAIN, "joint2")
+    assert p.wait_for_log("waiting for the simulator", 30.0)
+    assert p.stop(timeout_s=5.0) == 0
