@@ -1,9 +1,39 @@
 #!/usr/bin/env bash
-# Sets up (if needed) and runs the main demo.
+# The main demo: set up if needed, print the arm model, bring the whole node graph up in lockstep
+# (simulator, three servos, torque estimator, commander, recorder; one process each), let it run a
+# minimum-jerk move of the arm for 3 s of simulated time, stop it cleanly, then run the short
+# form of the step_pva experiment and point at its report.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/scripts/setup.sh"
 # shellcheck disable=SC1091
 . "$root/scripts/env.sh"
-ros2_run() { "$root/install/$1/lib/$1/$2" "${@:3}"; }
-ros2_run ddarm_description ddarm_description "${1:-mit_3dof}"
+cd "$root"
+echo "== arm model =="
+"$root/install/ddarm_description/lib/ddarm_description/ddarm_description" mit_3dof --samples 500 | head -14
+
+echo "== node graph: a 3 s minimum-jerk move, recorded =="
+export DDARM_RUN_DIR="$root/runs/demo-$(date -u +%Y%m%d-%H%M%S)"
+export DDARM_SIM_ARGS="-p duration_s:=3.0"
+export DDARM_SERVO_ARGS="-p mode:=position_accel"
+export DDARM_COMMANDER_ARGS="-p profile:=minimum_jerk -p start:=immediate -p target:=[0.6,1.9,-0.5]"
+trap 'bash "$root/scripts/stop.sh" >/dev/null 2>&1 || true' EXIT
+bash "$root/scripts/bringup.sh"
+python - "$DDARM_RUN_DIR/sim.log" <<'PY'
+import sys, time
+log, end = sys.argv[1], time.monotonic() + 600
+while time.monotonic() < end and "reached duration_s" not in open(log).read():
+    time.sleep(0.2)
+print(open(log).read().strip().splitlines()[-1])
+PY
+bash "$root/scripts/stop.sh"
+trap - EXIT
+bag="$(ls -d "$DDARM_RUN_DIR"/bags/*/ | head -1)"
+python - "$bag" <<'PY'
+import json, sys
+counts = json.load(open(sys.argv[1] + "counts.json"))
+print(f"recorded {counts['message_count']} messages on {len(counts['topics'])} topics into {sys.argv[1]}")
+PY
+
+echo "== experiment step_pva (short form) =="
+"$root/install/ddarm_tools/lib/ddarm_tools/ddarm_tools" experiment step_pva --short --out "$root/runs"

@@ -26,6 +26,8 @@ src_hash="$(find ddarm_* -type f -not -path '*/__pycache__/*' -not -path '*/test
   | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)"
 if [ "$(cat install/.ddarm_build 2>/dev/null)" != "$src_hash" ]; then
   echo "setup: colcon build"
+  # from a clean install space: colcon leaves the installed copies of deleted files behind
+  rm -rf build install
   # shellcheck disable=SC1091
   . .venv/bin/activate
   colcon --log-base log build --base-paths ddarm_* --build-base build --install-base install \

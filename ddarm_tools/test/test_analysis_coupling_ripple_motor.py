@@ -108,6 +108,10 @@ def test_tip_profile_of_a_base_rotation_matches_the_circle():
     assert profile.peak_speed_m_s == pytest.approx(radius * amplitude * w, rel=1e-3)
     assert profile.peak_acceleration_m_s2 == pytest.approx(exact_accel.max(), rel=2e-3)
     assert profile.peak_acceleration_g == pytest.approx(exact_accel.max() / 9.80665, rel=2e-3)
+    # along the path only: r |q̈| at its largest (where the rate, and so the centripetal part, is 0);
+    # the 5 %-of-peak-speed gate leaves out a sliver of the turning points, hence 1 %
+    assert profile.peak_tangential_acceleration_m_s2 == pytest.approx(radius * amplitude * w ** 2, rel=1e-2)
+    assert profile.peak_tangential_acceleration_m_s2 < 0.9 * profile.peak_acceleration_m_s2
 
 
 def test_stiffness_of_a_known_joint_compliance():

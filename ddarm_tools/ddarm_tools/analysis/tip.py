@@ -34,6 +34,9 @@ class TipProfile:
     peak_acceleration_m_s2: float
     peak_acceleration_time_s: float
     start_reach_m: float            # horizontal distance of the tip from the base axis at the start
+    peak_tangential_acceleration_m_s2: float = 0.0
+    """Largest |d|v|/dt|: the acceleration along the path, without the centripetal part. The
+    thesis's 52 m/s² at 12.48 rad/s can only be this one (ω²r alone is 117 m/s², REFERENCE §3B-13)."""
 
     @property
     def speed_m_s(self) -> np.ndarray:
@@ -74,10 +77,15 @@ def tip_profile(model, time_s, q, smooth_s: float = 0.02) -> TipProfile:
     if time_s.size <= 2 * half:
         raise AnalysisInputError(f"the record ({time_s.size} samples) is not longer than the smoothing window ({window})")
     kv, ka = half + int(np.argmax(speed[half:-half])), half + int(np.argmax(accel[half:-half]))
+    # a·v/|v|, taken only where the tip moves (at rest the direction of v is noise)
+    moving = speed > 0.05 * speed.max() if speed.max() > 0 else np.zeros_like(speed, dtype=bool)
+    tangential = np.where(moving, np.einsum("ij,ij->i", acceleration, velocity) / np.where(moving, speed, 1.0), 0.0)
+    tangential_peak = float(np.max(np.abs(tangential[half:-half])))
     return TipProfile(time_s=time_s, position_m=position, velocity_m_s=velocity, acceleration_m_s2=acceleration,
                       peak_speed_m_s=float(speed[kv]), peak_speed_time_s=float(time_s[kv]),
                       peak_acceleration_m_s2=float(accel[ka]), peak_acceleration_time_s=float(time_s[ka]),
-                      start_reach_m=float(np.hypot(position[0, 0], position[0, 1])))
+                      start_reach_m=float(np.hypot(position[0, 0], position[0, 1])),
+                      peak_tangential_acceleration_m_s2=tangential_peak)
 
 
 @dataclass(frozen=True)

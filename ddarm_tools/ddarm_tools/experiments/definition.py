@@ -46,7 +46,9 @@ class Experiment:
     commander: dict[str, Any] | None
     estimator: dict[str, Any] | None
     analyses: tuple[Analysis, ...]
-    rows: dict[str, str] = field(default_factory=dict)   # seed row id -> "<analysis>.<metric key>"
+    rows: dict[str, str] = field(default_factory=dict)
+    """seed row id -> "<analysis>" (the analysis's own value for that thesis row, in seed units)
+    or "<analysis>:<dotted.metric.path>" (a metric of that analysis, already in the row's unit)."""
     path: str = ""
 
 
@@ -110,9 +112,9 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
     rows = _mapping(data.get("rows"), f"{path}: rows")
     labels = {a.name for a in analyses}
     for row, metric in rows.items():
-        if not isinstance(metric, str) or metric.split(".")[0] not in labels:
-            raise ExperimentError(f"{path}: rows.{row} must be '<analysis>.<metric>' of a listed analysis, "
-                                  f"got {metric!r}")
+        if not isinstance(metric, str) or metric.split(":")[0] not in labels:
+            raise ExperimentError(f"{path}: rows.{row} must name a listed analysis ('<analysis>' or "
+                                  f"'<analysis>:<metric.path>'), got {metric!r}")
     return Experiment(
         name=str(data.get("name", path.stem)), description=str(data.get("description", "")),
         source=str(data.get("source", "")), duration_s=durations[0], short_duration_s=durations[1],

@@ -28,11 +28,14 @@ class RunResult:
     rows: dict[str, float]
 
 
-def _lookup(metrics: dict, dotted: str) -> float:
-    value = metrics
-    for key in dotted.split("."):
+def _lookup(analyses: dict, row: str, source: str) -> float:
+    """A row's value: the analysis's thesis entry for it, or an explicit metric path."""
+    label, _, path = source.partition(":")
+    value = analyses[label]
+    keys = path.split(".") if path else ["thesis", row, "ours"]
+    for key in keys:
         if not isinstance(value, dict) or key not in value:
-            raise KeyError(dotted)
+            raise KeyError(source)
         value = value[key]
     return float(value)
 
@@ -55,8 +58,11 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
               for joint, params in experiment.servos.items()]
     others = []
     if experiment.commander is not None:
+        commander = dict(experiment.commander)
+        if "reference_file" in commander and not Path(commander["reference_file"]).is_absolute():
+            commander["reference_file"] = str(Path(experiment.path).parent / commander["reference_file"])
         others.append(graph.add("commander", "ddarm_control", "commander_node",
-                                {"use_sim_time": True, "arm": arm, **experiment.commander}))
+                                {"use_sim_time": True, "arm": arm, **commander}))
     if experiment.estimator is not None:
         others.append(graph.add("estimator", "ddarm_torque_estimator", "estimator_node",
                                 {"use_sim_time": True, **experiment.estimator}))
@@ -98,11 +104,12 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
             raise RuntimeError(f"{experiment.name}: analysis {analysis.name} failed (exit {code})")
         metrics["analyses"][analysis.name] = json.loads((out / "metrics.json").read_text())
     rows = {}
-    for row, dotted in experiment.rows.items():
+    for row, source in experiment.rows.items():
         try:
-            rows[row] = _lookup(metrics["analyses"], dotted)
+            rows[row] = _lookup(metrics["analyses"], row, source)
         except KeyError:
-            raise ExperimentError(f"{experiment.path}: rows.{row}: no metric {dotted!r} in the analyses' output") from None
+            raise ExperimentError(f"{experiment.path}: rows.{row}: no value for {source!r} in the analyses' "
+                                  f"output") from None
     metrics["rows"] = rows
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
     _write_report(experiment, run_dir, metrics)

@@ -1,0 +1,18 @@
+name: coupling_m2base_95_5hz
+description: >
+  Table 7-II coupling on mit_3dof: motor 2 (joint 3) drives, the base (joint 1) is free, configuration alpha2 - alpha1 = 95 deg in the
+  thesis's naming (here lower arm at 90 deg, forearm at -5 deg); a 0.08 rad sine at
+  5 Hz on the active joint (PV law), joint2 holding. Passive-to-active peak-to-peak ratio in dB, on the ground-truth angles: the decoupled
+  arm's passive axis moves less than one resolver count (16 bits: 0.1 mrad).
+source: "YT §7.4, Table 7-II"
+duration_s: 2.0
+short_duration_s: 1.0
+sim: {arm: mit_3dof, initial_positions_deg: [0.0, 90.0, -5.0], passive_joints: [joint1]}
+servos:
+  joint3: {mode: position, reference_source: commander}
+  joint2: {mode: hold, reference_source: topic}
+commander: {profile: sine, start: immediate, amplitude: [0.0, 0.0, 0.08], frequency_hz: 5.0, duration_s: 2.0}
+analyses:
+  - {command: coupling, args: [--active, joint3, --passive, joint1, --skip-s, "0.5", --signal, "/ddarm/sim/true_joint_states:position"]}
+rows:
+  yt.t72.m2base.95.5hz: coupling:passive.joint1.ratio_db

@@ -1,0 +1,64 @@
+"""Experiment definitions and the reproduction table (no nodes started)."""
+import pytest
+import yaml
+
+from ddarm_tools.design.seeds import load_seed_values
+from ddarm_tools.experiments.definition import ExperimentError, list_experiments, load_experiment
+from ddarm_tools.experiments.reproduce import build_table, seed_file
+from ddarm_tools.experiments.runner import _lookup
+
+
+def test_every_shipped_experiment_loads_and_names_real_seed_rows():
+    seeds = {s.id for s in load_seed_values(seed_file())}
+    names = list_experiments()
+    assert {"step_pv", "step_pva", "base_slew", "stiffness_base", "motor_constant"} <= set(names)
+    for name in names:
+        e = load_experiment(name)
+        assert e.short_duration_s <= e.duration_s
+        assert set(e.rows) <= seeds, f"{name}: rows not in the seed file: {set(e.rows) - seeds}"
+
+
+def _write(tmp_path, data):
+    path = tmp_path / "x.yaml"
+    path.write_text(yaml.safe_dump(data) if not isinstance(data, str) else data)
+    return path
+
+
+@pytest.mark.parametrize("data, match", [
+    ("name: [unclosed", "cannot read"),
+    ({"name": "x", "duration_s": -1}, "duration_s must be a positive"),
+    ({"name": "x", "duration_s": 1, "servos": {"joint9": {}}}, "unknown joint 'joint9'"),
+    ({"name": "x", "duration_s": 1, "colour": 1}, "unknown field 'colour'"),
+    ({"name": "x", "duration_s": 1, "analyses": [{"args": []}]}, "must be a ddarm-analyze subcommand"),
+    ({"name": "x", "duration_s": 1, "analyses": [{"command": "step"}], "rows": {"yt.km": "stiffness"}},
+     "must name a listed analysis"),
+])
+def test_malformed_definitions_are_clear_errors(tmp_path, data, match):
+    with pytest.raises(ExperimentError, match=match):
+        load_experiment(_write(tmp_path, data))
+
+
+def test_unknown_experiment_lists_the_known_ones():
+    with pytest.raises(ExperimentError, match="unknown experiment 'nope'.*step_pv"):
+        load_experiment("nope")
+
+
+def test_row_lookup_thesis_entry_and_explicit_path():
+    analyses = {"step": {"thesis": {"yt.step.delay.pv": {"ours": 30.0}}},
+                "coupling": {"passive": {"joint1": {"ratio_db": -70.0}}}}
+    assert _lookup(analyses, "yt.step.delay.pv", "step") == 30.0
+    assert _lookup(analyses, "yt.t72.m2base.95.5hz", "coupling:passive.joint1.ratio_db") == -70.0
+    with pytest.raises(KeyError):
+        _lookup(analyses, "yt.km", "step")
+
+
+def test_reproduction_table_verdicts_and_missing_rows(tmp_path):
+    rows, missing = build_table({"yt.step.delay.pv": 90.0, "yt.step.delay.pva": 60.0},
+                                {"yt.step.delay.pva": "a model choice"}, tmp_path)
+    verdicts = {r.seed.id: r.verdict for r in rows}
+    assert verdicts == {"yt.step.delay.pv": "within ±20 %", "yt.step.delay.pva": "outside ±20 %"}
+    assert "yt.km" in missing
+    text = (tmp_path / "thesis.md").read_text()
+    assert "a model choice" in text and "Not measured" in text
+    header = (tmp_path / "thesis.csv").read_text().splitlines()[0]
+    assert header == "quantity,unit,seed_value,ours,error_pct,verdict,source"

@@ -1,0 +1,56 @@
+"""CI's end-to-end short forms: the graph up (sim, servos, commander, recorder as processes),
+recorded, stopped, analysed; metrics checked against physical claims with stated tolerances."""
+import json
+import os
+
+import pytest
+
+from ddarm_tools.experiments.definition import load_experiment
+from ddarm_tools.experiments.runner import run_experiment
+
+pytestmark = pytest.mark.integration
+DOMAINS = range(230, 240)
+
+
+@pytest.fixture
+def env():
+    import fcntl
+    for domain in DOMAINS:
+        handle = open(f"/tmp/ddarm_domain_{domain}.lock", "w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        yield dict(os.environ, ROS_DOMAIN_ID=str(domain))
+        handle.close()
+        return
+    pytest.fail("no free ROS domain id")
+
+
+def _ticks(result):
+    return round(result.metrics["duration_s"] * 1000)
+
+
+def test_step_pv_short_form(env, tmp_path):
+    result = run_experiment(load_experiment("step_pv"), tmp_path, short=True, env=env)
+    counts = result.metrics["recorded_messages"]["topics"]
+    # lossless at the control rate: every tick's clock, joint state and command is in the bag
+    assert counts["/clock"]["messages"] == _ticks(result)
+    assert counts["/ddarm/joint_states"]["messages"] == _ticks(result)
+    assert counts["/ddarm/joint2/current_command/stamped"]["messages"] == _ticks(result)
+    step = result.metrics["analyses"]["step"]
+    # the joint reaches the 0.05 rad step: final value within 2 % of the change, settled in the record
+    assert abs(step["final_value"] - step["initial_value"] - 0.05) < 0.02 * 0.05
+    assert step["settling_time_s"] is not None and 0.005 < step["delay_time_s"] < 0.2
+    assert (result.run_dir / "report.md").exists() and (result.run_dir / "step" / "step_response.png").exists()
+
+
+def test_coupling_short_form_decoupled_below_30_db_and_unbalanced_worse(env, tmp_path):
+    """Acceptance: < -30 dB for the decoupled arm; the unbalanced arm visibly worse (> 10 dB)."""
+    decoupled = run_experiment(load_experiment("coupling_m2base_95_5hz"), tmp_path, short=True, env=env)
+    unbalanced = run_experiment(load_experiment("coupling_m2base_95_5hz_unbalanced"), tmp_path, short=True, env=env)
+    d = decoupled.metrics["analyses"]["coupling"]["passive"]["joint1"]["ratio_db"]
+    u = unbalanced.metrics["analyses"]["coupling"]["passive"]["joint1"]["ratio_db"]
+    assert d < -30.0 and u > d + 10.0, (d, u)
+    assert json.loads((decoupled.run_dir / "metrics.json").read_text())["rows"]
