@@ -171,6 +171,15 @@ class JointServo:
         self._update_inertia()
         return None
 
+    def _gravity_current_a(self, position: float) -> float:
+        """Passive mode's output: 0, or the gravity torque's current when compensating. Gravity
+        is taken at this joint's measured angle (the schedule's configuration updates coarsely)."""
+        if not self.params.passive_gravity_compensation:
+            return 0.0
+        q = self._configuration.copy()
+        q[self.index] = position
+        return float(self.arm.gravity_torque(q)[self.index]) * self.loop.amps_per_nm
+
     def torque_gains_nm(self, mode: Mode) -> tuple[float, float, float]:
         """(K_p Nm/rad, K_v Nm s/rad, K_a Nm s²/rad) of a position mode at the scheduled inertia."""
         g = self.gains[mode]
@@ -228,7 +237,7 @@ class JointServo:
         if mode is Mode.PASSIVE:
             self._switch_pending = False
             self._transfer_offset_a = 0.0
-            return self._emit(0.0, 0.0, False, rejected)
+            return self._emit(self._gravity_current_a(position), 0.0, False, rejected)
         clipped = False
         if mode is Mode.TORQUE:
             demand = self._reference.feedforward_nm

@@ -66,6 +66,10 @@ class ServoParameters:
                                     "part of the acceleration estimate)", 0.0, 1.0, minimum_open=True)
     schedule_gains: bool = _p(True, "", "scale gains with G_ii(q) of the current configuration "
                                         "(GAIN(IPOS,KP)); false: G_ii at the nominal configuration")
+    passive_gravity_compensation: bool = _p(False, "", "passive mode outputs the arm model's gravity torque at the "
+                                                       "measured configuration and nothing else (no feedback), as "
+                                                       "a counterbalance would: an unservoed joint in the vertical "
+                                                       "plane that does not fall")
     torque_loop_gain: float = _p(0.5, "", "torque mode: PI gain on the torque-estimate error "
                                           "(Nm per Nm), integral time = design lag τ", 0.0, 10.0)
     current_limit_fraction: float = _p(1.0, "", "current-command clamp as a fraction of the motor's "

@@ -57,7 +57,7 @@ class SingleJointPlant:
         self.angle_rad = angle_rad
         self.velocity_rad_s = 0.0
         self.current_a = 0.0
-        m, s = drive.motor, drive.sensors
+        m = drive.motor
         self._kaki = drive.pwm_gain_v_per_v * drive.current_feedback_gain_v_per_a
         self._r = m.phase_resistance_ohm
         self._l = drive.phase_inductance_h

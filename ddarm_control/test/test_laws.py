@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ddarm_description import load_arm
-from ddarm_control.design import (CurrentLoop, closed_loop_polynomial, design_lag_s, pv_gains,
+from ddarm_control.design import (CurrentLoop, closed_loop_polynomial, pv_gains,
                                   pva_gains)
 from ddarm_control.laws import JointServo, nominal_configuration
 from ddarm_control.params import Mode, ServoParameters, parameter_specs, parameter_table_markdown
@@ -118,6 +118,22 @@ def test_passive_is_zero_and_hold_keeps_position():
     out = s.step(0.002, 1.0, 0.0, 0.0, 0.0, 1.2, 0.0, 0.0)
     assert out.error == pytest.approx(0.01)
     assert s.set_mode("bogus") is not None
+
+
+def test_passive_gravity_compensation_outputs_only_the_gravity_current():
+    """An unservoed joint held up like a counterbalance: tau_g(q)/(kt g) at its measured angle,
+    independent of the reference and of the position error (no feedback)."""
+    s = servo("joint2", mode="passive", passive_gravity_compensation=True)
+    q = s.nominal_configuration.copy()
+    t = 0.0
+    for angle in (1.2, 1.6, 2.0):
+        q[s.index] = angle
+        expected = s.arm.gravity_torque(q)[s.index] * s.loop.amps_per_nm
+        for reference in (angle, angle + 0.3):
+            t += 1e-3                   # a measurement counts only when its time advances
+            out = s.step(t, angle, 0.0, 0.0, 0.0, reference, 0.0, 0.0)
+            assert out.current_command_a == pytest.approx(expected, rel=1e-12) and out.error == 0.0
+    assert abs(expected) > 0.5          # 26 Nm cos(2.0 rad) on joint 2: not trivially zero
 
 
 def test_torque_mode_tracks_the_estimate():

@@ -1,5 +1,4 @@
 """Commander profiles against their definitions."""
-import math
 
 import numpy as np
 import pytest

@@ -1,13 +1,13 @@
 """Helpers for the simulator's integration tests: DDS domains, node processes, a responder."""
 from __future__ import annotations
 
-import fcntl
-import os
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from ddarm_description.testing import held_domain
 
 DOMAIN_RANGE = range(60, 100)     # this package's tests only; other packages use other ranges
 ROOT = Path(__file__).resolve().parents[2]
@@ -16,27 +16,17 @@ RESPONDER = Path(__file__).with_name("sim_responder.py")
 
 
 class Domain:
-    """An unused ROS_DOMAIN_ID of this package's range, held by a lock file while in use."""
+    """An unused ROS_DOMAIN_ID of this package's range, held while the test runs."""
 
     def __init__(self):
-        for domain in DOMAIN_RANGE:
-            handle = open(f"/tmp/ddarm_domain_{domain}.lock", "w")
-            try:
-                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError:
-                handle.close()
-                continue
-            self.id, self._handle = domain, handle
-            return
-        raise RuntimeError("no free ROS domain id in the test range")
+        self._held = held_domain(DOMAIN_RANGE)
+        self.id, self._env = self._held.__enter__()
 
     def env(self) -> dict[str, str]:
-        env = dict(os.environ, ROS_DOMAIN_ID=str(self.id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-                   PYTHONUNBUFFERED="1")
-        return env
+        return dict(self._env)
 
     def close(self):
-        self._handle.close()
+        self._held.__exit__(None, None, None)
 
 
 def start(cmd: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:

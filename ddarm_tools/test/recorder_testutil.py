@@ -5,9 +5,7 @@ instead of shipping it between processes.
 """
 from __future__ import annotations
 
-import fcntl
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -17,6 +15,8 @@ from pathlib import Path
 from typing import Any, Iterator
 
 import pytest
+
+from ddarm_description.testing import held_domain
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORDER_EXE = ROOT / "install/ddarm_tools/lib/ddarm_tools/recorder_node"
@@ -80,24 +80,9 @@ class RosDomain:
 
 @pytest.fixture
 def ros_domain() -> Iterator[RosDomain]:
-    """An unused domain id of the recorder range, held by an exclusive lock file."""
-    lock_dir = Path("/tmp/ddarm_test_domains")
-    lock_dir.mkdir(exist_ok=True)
-    for domain in DOMAIN_RANGE:
-        handle = open(lock_dir / f"{domain}.lock", "w")
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.close()
-            continue
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-                   PYTHONUNBUFFERED="1")
-        try:
-            yield RosDomain(domain, env)
-        finally:
-            handle.close()
-        return
-    pytest.fail(f"no free ROS domain id in {DOMAIN_RANGE}")
+    """An unused domain id of this package's range, held for the test."""
+    with held_domain(DOMAIN_RANGE) as (domain, env):
+        yield RosDomain(domain, env)
 
 
 class Proc:

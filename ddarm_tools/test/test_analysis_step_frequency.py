@@ -94,6 +94,17 @@ def test_bandwidth_of_a_known_transfer_function(zeta, wn_hz):
         signal.freqs(*second_order(zeta, wn_hz), worN=[2 * np.pi * bw.bandwidth_hz])[1][0])), abs=0.1)
 
 
+def test_a_narrow_dip_below_the_roll_off_is_not_the_bandwidth():
+    """A -6 dB dip 0.1 octave wide at 0.5 Hz (the ripple of a gravity-loaded joint's sweep) does
+    not count: |H| comes back above half power well within a third of an octave."""
+    f = np.geomspace(0.01, 100, 4000)
+    _, h = signal.freqs(*second_order(0.7, 3.0), worN=2 * np.pi * f)
+    dip = np.abs(np.log2(f / 0.5)) < 0.05
+    h = h * np.where(dip, 10 ** (-6 / 20), 1.0)
+    bw = fr.bandwidth_3db(fr.FrequencyResponse(f, h, np.ones_like(f)))
+    assert bw.bandwidth_hz == pytest.approx(exact_bandwidth_hz(0.7, 3.0), rel=1e-3)
+
+
 def simulate(num, den, u, delay_ticks=0):
     b, a, _ = signal.cont2discrete((num, den), 1 / FS, method="zoh")
     y = signal.lfilter(np.ravel(b), a, u)

@@ -62,3 +62,24 @@ def test_reproduction_table_verdicts_and_missing_rows(tmp_path):
     assert "a model choice" in text and "Not measured" in text
     header = (tmp_path / "thesis.csv").read_text().splitlines()[0]
     assert header == "quantity,unit,seed_value,ours,error_pct,verdict,source"
+
+
+def test_table_from_the_newest_full_runs(tmp_path):
+    import json
+
+    from ddarm_tools.experiments.reproduce import latest_rows
+    for stamp, value in (("20260101-000000", 10.0), ("20260102-000000", 20.0)):
+        run = tmp_path / f"step_pv-{stamp}"
+        run.mkdir()
+        (run / "metrics.json").write_text(json.dumps({"experiment": "step_pv", "short": False,
+                                                      "rows": {"yt.step.delay.pv": value}}))
+    short = tmp_path / "step_pv-short-20260103-000000"
+    short.mkdir()
+    (short / "metrics.json").write_text(json.dumps({"experiment": "step_pv", "short": True,
+                                                    "rows": {"yt.step.delay.pv": 99.0}}))
+    other = tmp_path / "torque_ripple-20260101-000000"
+    other.mkdir()
+    (other / "metrics.json").write_text(json.dumps({"experiment": "torque_ripple", "short": False,
+                                                    "rows": {"yt.ripple.raw": 7.0}}))
+    rows, absent = latest_rows(tmp_path, ["step_pv", "base_slew"])
+    assert rows == {"yt.step.delay.pv": 20.0, "yt.ripple.raw": 7.0} and absent == ["base_slew"]

@@ -1,10 +1,10 @@
 """CI's end-to-end short forms: the graph up (sim, servos, commander, recorder as processes),
 recorded, stopped, analysed; metrics checked against physical claims with stated tolerances."""
 import json
-import os
 
 import pytest
 
+from ddarm_description.testing import held_domain
 from ddarm_tools.experiments.definition import load_experiment
 from ddarm_tools.experiments.runner import run_experiment
 
@@ -14,26 +14,19 @@ DOMAINS = range(230, 240)
 
 @pytest.fixture
 def env():
-    import fcntl
-    for domain in DOMAINS:
-        handle = open(f"/tmp/ddarm_domain_{domain}.lock", "w")
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            handle.close()
-            continue
-        yield dict(os.environ, ROS_DOMAIN_ID=str(domain))
-        handle.close()
-        return
-    pytest.fail("no free ROS domain id")
+    with held_domain(DOMAINS) as (_, environment):
+        yield environment
 
 
 def _ticks(result):
     return round(result.metrics["duration_s"] * 1000)
 
 
-def test_step_pv_short_form(env, tmp_path):
-    result = run_experiment(load_experiment("step_pv"), tmp_path, short=True, env=env)
+@pytest.mark.parametrize("name", ["step_pv", "step_pva"])
+def test_step_short_forms(env, tmp_path, name):
+    """Both laws reach and hold a 0.05 rad step (PVA once sustained a 19 Hz limit cycle here, its
+    current sign taken from the raw request: it never settled into the band)."""
+    result = run_experiment(load_experiment(name), tmp_path, short=True, env=env)
     counts = result.metrics["recorded_messages"]["topics"]
     # lossless at the control rate: every tick's clock, joint state and command is in the bag
     assert counts["/clock"]["messages"] == _ticks(result)

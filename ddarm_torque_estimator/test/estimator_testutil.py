@@ -7,9 +7,7 @@ chain (``estimator_synthetic``) with different commutation offsets.
 """
 from __future__ import annotations
 
-import fcntl
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -20,6 +18,8 @@ from typing import Iterator
 
 import numpy as np
 import pytest
+
+from ddarm_description.testing import held_domain
 
 from ddarm_description.motors import load_catalogue
 
@@ -89,24 +89,9 @@ class RosDomain:
 
 @pytest.fixture
 def ros_domain() -> Iterator[RosDomain]:
-    """An unused domain id of 200-229, held by an exclusive lock file for the test."""
-    lock_dir = Path("/tmp/ddarm_test_domains")
-    lock_dir.mkdir(exist_ok=True)
-    for domain in DOMAIN_RANGE:
-        handle = open(lock_dir / f"{domain}.lock", "w")
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.close()
-            continue
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-                   PYTHONUNBUFFERED="1")
-        try:
-            yield RosDomain(domain, env)
-        finally:
-            handle.close()
-        return
-    pytest.fail(f"no free ROS domain id in {DOMAIN_RANGE}")
+    """An unused domain id of this package's range, held for the test."""
+    with held_domain(DOMAIN_RANGE) as (domain, env):
+        yield RosDomain(domain, env)
 
 
 class Proc:

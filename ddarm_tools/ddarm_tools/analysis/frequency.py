@@ -10,7 +10,9 @@
   -1 % on 60 s, against -0.7 % and -0.1 % whole-record). With ``segment_s`` the spectra are
   Welch averages (Hann, 50 % overlap), the better choice for random or repeated excitation.
 - **Bandwidth**: the first frequency at which |H| falls 3 dB (half power, 20 log10(1/√2) =
-  -3.01 dB) below its low-frequency value, interpolated linearly in dB over log f. The
+  -3.01 dB) below its low-frequency value and stays below for at least a third of an octave
+  (a narrow dip of a rippling response is not the roll-off), interpolated linearly in dB over
+  log f. The
   low-frequency value is the median |H| (dB) of the excited bins up to ``low_band_ratio`` times
   the lowest one (a decade by default): the lowest bins sit at the edge of the sweep, where the
   segment windows cut the slowest periods and H1 is biased (+0.1 to +0.4 dB seen in the first
@@ -103,8 +105,15 @@ class Bandwidth:
     phase_at_bandwidth_deg: float
 
 
+SUSTAINED_OCTAVES = 1.0 / 3.0
+"""The fall to half power must last this long in frequency: a narrow dip of a rippling response
+(a gravity-loaded joint swinging ±0.5 rad) is not the bandwidth, the roll-off is."""
+
+
 def bandwidth_3db(frf: FrequencyResponse, low_band_ratio: float = 10.0) -> Bandwidth:
-    """-3 dB bandwidth (module docstring): the first fall to half power below the low-frequency value."""
+    """-3 dB bandwidth (module docstring): the first fall to half power below the low-frequency
+    value after which |H| stays below it for at least ``SUSTAINED_OCTAVES`` (for a monotone
+    roll-off, simply the first fall)."""
     mag = frf.magnitude_db
     f = frf.frequency_hz
     low = f <= low_band_ratio * f[0]
@@ -112,11 +121,19 @@ def bandwidth_3db(frf: FrequencyResponse, low_band_ratio: float = 10.0) -> Bandw
         raise AnalysisInputError(f"need bins above {low_band_ratio:g} x the lowest excited frequency "
                                  f"({f[0]:.4g} Hz) for a bandwidth")
     reference = float(np.median(mag[low]))
-    below = np.nonzero(~low & (mag < reference + HALF_POWER_DB))[0]
-    if below.size == 0:
+    under = ~low & (mag < reference + HALF_POWER_DB)
+    above = np.nonzero(~under)[0]
+    candidates = []
+    for k in np.nonzero(under)[0]:
+        later_above = above[above > k]
+        # stays under until the next bin above the level, or to the end of the sweep
+        end = f[later_above[0]] if later_above.size else np.inf
+        if k > 0 and not under[k - 1] and end >= f[k] * 2.0 ** SUSTAINED_OCTAVES:
+            candidates.append(int(k))
+    if not candidates:
         raise AnalysisInputError(f"|H| does not fall 3 dB below its low-frequency value ({reference:.2f} dB) "
-                                 f"up to {f[-1]:.4g} Hz: sweep higher")
-    k = int(below[0])
+                                 f"for a third of an octave up to {f[-1]:.4g} Hz: sweep higher")
+    k = candidates[0]
     logf = np.log10(f[k - 1:k + 1])
     fraction = (reference + HALF_POWER_DB - mag[k - 1]) / (mag[k] - mag[k - 1])
     f_bw = float(10.0 ** (logf[0] + fraction * (logf[1] - logf[0])))

@@ -7,6 +7,7 @@ carries a note in the report: a model choice or a seed inconsistency, never a pe
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -51,15 +52,37 @@ def load_notes() -> dict[str, str]:
     return data
 
 
+def latest_rows(out_root: Path, names: list[str]) -> tuple[dict[str, float], list[str]]:
+    """Rows of the newest full-length run of every experiment under ``out_root`` (no re-run):
+    the named ones and any other run found (e.g. the estimator's torque_ripple). Returns them and
+    the named experiments that have no such run."""
+    newest: dict[str, Path] = {}
+    for path in sorted(out_root.glob("*-[0-9]*/metrics.json")):
+        data = json.loads(path.read_text())
+        if not data.get("short") and "experiment" in data:
+            newest[data["experiment"]] = path        # sorted by time stamp: the last one wins
+    rows: dict[str, float] = {}
+    for name, path in sorted(newest.items()):
+        rows.update(json.loads(path.read_text())["rows"])
+    return rows, [n for n in names if n not in newest]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="ddarm_tools reproduce-thesis", description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("runs"), help="root of the run directories")
     parser.add_argument("--short", action="store_true", help="short forms (a smoke test, not a reproduction)")
+    parser.add_argument("--table-only", action="store_true",
+                        help="run nothing: build the table from the newest full run of each experiment in --out")
     parser.add_argument("experiments", nargs="*", help="only these experiments (default: all)")
     args = parser.parse_args(argv)
     ours: dict[str, float] = {}
+    names = args.experiments or list_experiments()
     try:
-        for name in args.experiments or list_experiments():
+        if args.table_only:
+            ours, absent = latest_rows(args.out, names)
+            if absent:
+                print(f"no full run yet of: {', '.join(absent)}", file=sys.stderr)
+        for name in [] if args.table_only else names:
             result = run_experiment(load_experiment(name), args.out, short=args.short)
             ours.update(result.rows)
             print(f"{name}: {result.run_dir}", file=sys.stderr)

@@ -1,0 +1,42 @@
+# Why a reproduction row differs from the thesis (ddarm_tools reproduce-thesis prints these
+# beside the row). One entry per seed-row id of seed_values_analysis.yaml; each names a model
+# choice or a seed inconsistency. Nothing here changes a result.
+
+yt.step.delay.pv: >-
+  Model choice: our PV law comes from a stated design rule on the fig. 7-3 current loop
+  (docs/CONTROL.md: Kv = J/(2 tau), Kp = J/(8 tau^2)). The thesis's PV loop had an analog velocity
+  compensator (fig. C-1, missing from the text) and is described only as "slow and poorly damped".
+  At 0.05 rad both our laws hit the current clamp and the bus-voltage slew limit, so their delay
+  times agree (about 29 ms) and the PV/PVA difference is in overshoot and settling, not delay.
+yt.stiffness.base: >-
+  Model choice: servo stiffness is Kp / r^2 at the tip. Our hold mode is the PVA law with
+  Kp = x^3 J / tau^2 from the design rule (4.9e5 Nm/rad on the base). The thesis's loop gains are
+  not given, and it does not say at which reach it measured; we used 0.75 m.
+yt.stiffness.other: >-
+  Model choice, as for the base: Kp from the design rule, reach 0.75 m assumed; this is the
+  stiffness along the downward force at that configuration.
+yt.tip.accel: >-
+  Model choice: the slew's acceleration limit follows a stated rule, half the peak-torque
+  acceleration 660 Nm / h11 (83.7 rad/s^2, i.e. 63 m/s^2 along the path at 0.75 m); the peak is set
+  by the servo's transient when the trapezoid switches from cruise to braking. The thesis's
+  52 m/s^2 is read as the acceleration along the path (REFERENCE §3B-13).
+yt.coupling.worst: >-
+  Model choice: the simulated linkage is rigid, frictionless and exactly balanced, so the decoupled
+  arm's H is diagonal to rounding and the passive axis does not move at all. The thesis's -31 to
+  -59 dB come from what a real arm adds (friction, flexibility, cables, imperfect balance). The
+  unbalanced variant shows the coupling that a mass-balance error produces.
+# Table 7-II rows: the same model choice
+yt.t72.m2m1.95.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2m1.95.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2m1.110.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2m1.110.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2m1.130.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2m1.130.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2m1.140.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2m1.140.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2base.95.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2base.95.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2base.110.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2base.110.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m1base.95.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m1base.95.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
