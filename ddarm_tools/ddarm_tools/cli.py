@@ -19,6 +19,9 @@ COMMANDS = (recover_cmd, experiment_cmd)
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] in experiment_cmd.PASSTHROUGH:
+        return experiment_cmd.PASSTHROUGH[argv[0]](argv[1:])
     parser = argparse.ArgumentParser(prog="ddarm_tools", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     for command in COMMANDS:

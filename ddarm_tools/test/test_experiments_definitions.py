@@ -83,3 +83,18 @@ def test_table_from_the_newest_full_runs(tmp_path):
                                                     "rows": {"yt.ripple.raw": 7.0}}))
     rows, absent = latest_rows(tmp_path, ["step_pv", "base_slew"])
     assert rows == {"yt.step.delay.pv": 20.0, "yt.ripple.raw": 7.0} and absent == ["base_slew"]
+
+
+def test_reproduce_thesis_through_the_dispatcher(tmp_path, capsys):
+    """`ddarm_tools reproduce-thesis --out DIR --table-only` reaches its own parser (argparse's
+    REMAINDER would swallow nothing and reject --out)."""
+    import json
+
+    from ddarm_tools.cli import main
+    run = tmp_path / "motor_constant-20260101-000000"
+    run.mkdir()
+    (run / "metrics.json").write_text(json.dumps({"experiment": "motor_constant", "short": False,
+                                                  "rows": {"yt.km": 2.3}}))
+    assert main(["reproduce-thesis", "--out", str(tmp_path), "--table-only", "motor_constant"]) == 0
+    assert "motor constant" in capsys.readouterr().out
+    assert (tmp_path / "reproduction" / "thesis.csv").exists()

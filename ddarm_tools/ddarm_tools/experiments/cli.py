@@ -17,10 +17,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, default=Path("runs"), help="where the run directory goes (default runs/)")
     p.add_argument("--list", action="store_true", help="list the experiments")
     p.set_defaults(func=_run)
-    r = sub.add_parser("reproduce-thesis", help="run every experiment and write the seed-vs-ours table",
-                       add_help=False)
-    r.add_argument("rest", nargs=argparse.REMAINDER)
-    r.set_defaults(func=lambda a: reproduce.main(a.rest))
+    # listed for --help; its arguments go to reproduce.main unparsed (see PASSTHROUGH)
+    sub.add_parser("reproduce-thesis", help="run every experiment and write the seed-vs-ours table")
+
+
+PASSTHROUGH = {"reproduce-thesis": reproduce.main}
+"""Subcommands with their own argument parser: ``ddarm_tools reproduce-thesis --help`` shows it."""
 
 
 def _run(args: argparse.Namespace) -> int:
