@@ -20,20 +20,30 @@ yt.tip.accel: >-
   acceleration 660 Nm / h11 (83.7 rad/s^2, i.e. 63 m/s^2 along the path at 0.75 m); the peak is set
   by the servo's transient when the trapezoid switches from cruise to braking. The thesis's
   52 m/s^2 is read as the acceleration along the path (REFERENCE §3B-13).
+yt.bw.base: >-
+  The base's sweep ripples by about ±2 dB below the roll-off (the 0.5 rad chirp reaches the
+  current clamp), so the half-power crossing sits between 3.4 Hz (first touch) and 4.2 Hz (the
+  sustained fall that ddarm-analyze reports).
+yt.ripple.raw: >-
+  Model choice: the raw ripple is the catalogue's chosen Kt(theta) harmonics (4 % pole + 3 % slot
+  on the 25 cm motor) plus the sensor chain; the thesis's motor had about ±10 %.
+yt.ripple.corrected: >-
+  Beats the thesis as intended: the calibration fits the same harmonic orders the simulated motor
+  has, so what is left is noise and quantisation (target was <= ±2 %).
 yt.coupling.worst: >-
   Model choice: the simulated linkage is rigid, frictionless and exactly balanced, so the decoupled
   arm's H is diagonal to rounding and the passive axis does not move at all. The thesis's -31 to
   -59 dB come from what a real arm adds (friction, flexibility, cables, imperfect balance). The
   unbalanced variant shows the coupling that a mass-balance error produces.
 # Table 7-II rows: the same model choice
-yt.t72.m2m1.95.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2m1.95.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2m1.110.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2m1.110.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2m1.130.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2m1.130.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2m1.140.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2m1.140.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.t72.m2m1.95.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
+yt.t72.m2m1.95.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
+yt.t72.m2m1.110.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
+yt.t72.m2m1.110.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
+yt.t72.m2m1.130.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
+yt.t72.m2m1.130.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
+yt.t72.m2m1.140.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
+yt.t72.m2m1.140.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
 yt.t72.m2base.95.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
 yt.t72.m2base.95.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
 yt.t72.m2base.110.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.

@@ -2,7 +2,8 @@ name: coupling_m1base_95_5hz
 description: >
   Table 7-II coupling on mit_3dof: motor 1 (joint 2) drives, the base (joint 1) is free, configuration alpha2 - alpha1 = 95 deg in the
   thesis's naming (here lower arm at 90 deg, forearm at -5 deg); a 0.08 rad sine at
-  5 Hz on the active joint (PV law), joint3 holding. Passive-to-active peak-to-peak ratio in dB, on the ground-truth angles: the decoupled
+  5 Hz on the active joint (PV law), joint3 holding. Passive-to-active ratio in dB at the excitation frequency (sine fit; the thesis used peak to
+  peak, which a drifting passive axis inflates), on the ground-truth angles: the decoupled
   arm's passive axis moves less than one resolver count (16 bits: 0.1 mrad).
 source: "YT §7.4, Table 7-II"
 duration_s: 2.0
@@ -15,4 +16,4 @@ commander: {profile: sine, start: immediate, amplitude: [0.0, 0.08, 0.0], freque
 analyses:
   - {command: coupling, args: [--active, joint2, --passive, joint1, --skip-s, "0.5", --signal, "/ddarm/sim/true_joint_states:position"]}
 rows:
-  yt.t72.m1base.95.5hz: coupling:passive.joint1.ratio_db
+  yt.t72.m1base.95.5hz: coupling:passive.joint1.fundamental_ratio_db

@@ -1,8 +1,9 @@
 name: coupling_m2base_110_0p5hz_unbalanced
 description: >
   Table 7-II coupling on mit_3dof_unbalanced: motor 2 (joint 3) drives, the base (joint 1) is free, configuration alpha2 - alpha1 = 110 deg in the
-  thesis's naming (here lower arm at 90 deg, forearm at -20 deg); a 0.2 rad sine at
-  0.5 Hz on the active joint (PV law), joint2 holding. Passive-to-active peak-to-peak ratio in dB, on the ground-truth angles: the decoupled
+  thesis's naming (here lower arm at 90 deg, forearm at -20 deg); a 0.1 rad sine at
+  0.5 Hz on the active joint (PV law), joint2 holding. Passive-to-active ratio in dB at the excitation frequency (sine fit; the thesis used peak to
+  peak, which a drifting passive axis inflates), on the ground-truth angles: the decoupled
   arm's passive axis moves less than one resolver count (16 bits: 0.1 mrad).
 source: "YT §7.4, Table 7-II"
 duration_s: 6.0
@@ -11,6 +12,6 @@ sim: {arm: mit_3dof_unbalanced, initial_positions_deg: [0.0, 90.0, -20.0], passi
 servos:
   joint3: {mode: position, reference_source: commander}
   joint2: {mode: hold, reference_source: topic}
-commander: {profile: sine, start: immediate, amplitude: [0.0, 0.0, 0.2], frequency_hz: 0.5, duration_s: 6.0}
+commander: {profile: sine, start: immediate, amplitude: [0.0, 0.0, 0.1], frequency_hz: 0.5, duration_s: 6.0}
 analyses:
   - {command: coupling, args: [--active, joint3, --passive, joint1, --skip-s, "1.0", --signal, "/ddarm/sim/true_joint_states:position"]}

@@ -2,7 +2,8 @@ name: coupling_m2base_110_5hz_unbalanced
 description: >
   Table 7-II coupling on mit_3dof_unbalanced: motor 2 (joint 3) drives, the base (joint 1) is free, configuration alpha2 - alpha1 = 110 deg in the
   thesis's naming (here lower arm at 90 deg, forearm at -20 deg); a 0.08 rad sine at
-  5 Hz on the active joint (PV law), joint2 holding. Passive-to-active peak-to-peak ratio in dB, on the ground-truth angles: the decoupled
+  5 Hz on the active joint (PV law), joint2 holding. Passive-to-active ratio in dB at the excitation frequency (sine fit; the thesis used peak to
+  peak, which a drifting passive axis inflates), on the ground-truth angles: the decoupled
   arm's passive axis moves less than one resolver count (16 bits: 0.1 mrad).
 source: "YT §7.4, Table 7-II"
 duration_s: 2.0

@@ -5,7 +5,9 @@ description: >
   forearm at -5 deg); a 0.08 rad sine at 5 Hz on joint 3 (PV law), the base holding.
   Joint 2 sits in the vertical plane, so its passive mode outputs only the arm model's gravity
   torque at its measured angle (a counterbalance, no feedback): free, it would fall within a
-  second. Passive-to-active peak-to-peak ratio in dB on the ground-truth angles.
+  second. Passive-to-active ratio in dB at the excitation frequency (sine fit; peak to peak, the
+  thesis's measure, is dominated by the slow drift of an axis held only against gravity), on the
+  ground-truth angles.
 source: "YT §7.4, Table 7-II"
 duration_s: 2.0
 short_duration_s: 1.0
