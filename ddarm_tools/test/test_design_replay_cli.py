@@ -11,26 +11,13 @@ from ddarm_description import load_arm
 from mcap_ros2.writer import Writer
 from scipy.integrate import solve_ivp
 
+from ddarm_tools.bag.msgdef import ros2msg_definition
 from ddarm_tools.design import accel_sets as acc
 from ddarm_tools.design import replay as rp
 from ddarm_tools.design import seeds
 from ddarm_tools.design.cli import main
 from ddarm_tools.design.errors import DesignInputError
 
-JOINT_STATE_DEF = """std_msgs/Header header
-string[] name
-float64[] position
-float64[] velocity
-float64[] effort
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-"""
 Q0 = np.array([0.0, np.radians(90.0)])
 
 
@@ -41,7 +28,7 @@ def write_run(path: Path, arm, torque, dt=0.01, samples=12):
     sol = solve_ivp(rhs, (0, times[-1]), np.concatenate([Q0, [0, 0]]), t_eval=times, rtol=1e-11, atol=1e-13)
     with open(path, "wb") as f:
         writer = Writer(f)
-        schema = writer.register_msgdef("sensor_msgs/msg/JointState", JOINT_STATE_DEF)
+        schema = writer.register_msgdef("sensor_msgs/msg/JointState", ros2msg_definition("sensor_msgs/msg/JointState"))
         for k, t in enumerate(times):
             ns = int(round(t * 1e9))
             msg = {"header": {"stamp": {"sec": ns // 10**9, "nanosec": ns % 10**9}, "frame_id": ""},

@@ -31,24 +31,10 @@ from pathlib import Path
 import numpy as np
 from scipy import signal
 
+from ..bag.msgdef import ros2msg_definition
 from . import bagio
 from .bagio import JointStateSeries, ScalarSeries
 
-JOINT_STATE_MSGDEF = """std_msgs/Header header
-string[] name
-float64[] position
-float64[] velocity
-float64[] effort
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-"""
-FLOAT64_MSGDEF = "float64 data\n"
 JOINTS = ("joint1", "joint2", "joint3")
 PHASES = ("phase_a", "phase_b", "phase_c")
 
@@ -70,8 +56,8 @@ def write_bag(path: str | Path, series: list[JointStateSeries | ScalarSeries], c
     order = np.lexsort((which, stamps))
     with open(path, "wb") as handle:
         writer = Writer(handle, compression=CompressionType[compression.upper()])
-        js = writer.register_msgdef(bagio.JOINT_STATE, JOINT_STATE_MSGDEF)
-        f64 = writer.register_msgdef(bagio.FLOAT64, FLOAT64_MSGDEF)
+        js = writer.register_msgdef(bagio.JOINT_STATE, ros2msg_definition(bagio.JOINT_STATE))
+        f64 = writer.register_msgdef(bagio.FLOAT64, ros2msg_definition(bagio.FLOAT64))
         lists = [(s, None) if isinstance(s, ScalarSeries) else
                  (s, [s.position.tolist(), s.velocity.tolist(), s.effort.tolist()]) for s in series]
         for seq, k in enumerate(order):
