@@ -8,6 +8,10 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
+import signal
+import subprocess
+import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
@@ -34,3 +38,54 @@ def held_domain(domain_range: range) -> Iterator[tuple[int, dict[str, str]]]:
             handle.close()
         return
     raise RuntimeError(f"no free ROS domain id in {domain_range}")
+
+
+@dataclass
+class RosDomain:
+    """A domain id held for one test, and the environment every process of the test gets."""
+    domain_id: int
+    env: dict[str, str]
+
+
+class LoggedProcess:
+    """A child process with its combined output in a log file."""
+
+    def __init__(self, args: list[str], env: dict[str, str], log: Path):
+        self.log_path = log
+        self._log = open(log, "w")
+        self.popen = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT)
+
+    def output(self) -> str:
+        if not self._log.closed:
+            self._log.flush()
+        return self.log_path.read_text()
+
+    def wait_for_output(self, text: str, timeout: float) -> None:
+        deadline = time.monotonic() + timeout
+        while text not in self.output():
+            if self.popen.poll() is not None or time.monotonic() > deadline:
+                raise AssertionError(f"{text!r} not in output of {self.popen.args}:\n{self.output()}")
+            time.sleep(0.02)
+
+    def wait(self, timeout: float) -> int:
+        try:
+            return self.popen.wait(timeout)
+        finally:
+            self.close()
+
+    def stop(self, sig: int = signal.SIGINT, timeout: float = 15.0) -> int:
+        """Send ``sig`` and wait; a process still alive after ``timeout`` is killed and the test fails."""
+        if self.popen.poll() is None:
+            self.popen.send_signal(sig)
+        try:
+            return self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            raise AssertionError(f"{self.popen.args[0]} ignored signal {sig} for {timeout} s:\n{self.output()}")
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        if self.popen.poll() is None:
+            self.popen.kill()
+            self.popen.wait()
+        self._log.close()

@@ -6,17 +6,15 @@ instead of shipping it between processes.
 from __future__ import annotations
 
 import json
-import signal
 import subprocess
 import sys
-import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 
 import pytest
 
-from ddarm_description.testing import held_domain
+from ddarm_description.testing import LoggedProcess as Proc
+from ddarm_description.testing import RosDomain, held_domain
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORDER_EXE = ROOT / "install/ddarm_tools/lib/ddarm_tools/recorder_node"
@@ -70,54 +68,11 @@ def tick_of(fields: dict[str, Any]) -> int:
     return (sec * 10**9 + nanosec) // TICK_NS
 
 
-@dataclass
-class RosDomain:
-    """A domain id held for one test, and the environment every process of the test gets."""
-
-    domain_id: int
-    env: dict[str, str]
-
-
 @pytest.fixture
 def ros_domain() -> Iterator[RosDomain]:
     """An unused domain id of this package's range, held for the test."""
     with held_domain(DOMAIN_RANGE) as (domain, env):
         yield RosDomain(domain, env)
-
-
-class Proc:
-    """A child process with its combined output in a log file."""
-
-    def __init__(self, args: list[str], env: dict[str, str], log: Path) -> None:
-        self.log_path = log
-        self._log = open(log, "w")
-        self.popen = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT)
-
-    def output(self) -> str:
-        if not self._log.closed:
-            self._log.flush()
-        return self.log_path.read_text()
-
-    def wait_for_output(self, text: str, timeout: float) -> None:
-        deadline = time.monotonic() + timeout
-        while text not in self.output():
-            if self.popen.poll() is not None or time.monotonic() > deadline:
-                raise AssertionError(f"{text!r} not in output of {self.popen.args}:\n{self.output()}")
-            time.sleep(0.02)
-
-    def stop(self, sig: int = signal.SIGINT, timeout: float = 15.0) -> int:
-        if self.popen.poll() is None:
-            self.popen.send_signal(sig)
-        try:
-            return self.popen.wait(timeout)
-        finally:
-            self.close()
-
-    def close(self) -> None:
-        if self.popen.poll() is None:
-            self.popen.kill()
-            self.popen.wait()
-        self._log.close()
 
 
 def start_recorder(domain: RosDomain, out_dir: Path, bag_name: str, **params: Any) -> Proc:

@@ -8,10 +8,7 @@ chain (``estimator_synthetic``) with different commutation offsets.
 from __future__ import annotations
 
 import math
-import signal
-import subprocess
 import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
@@ -19,7 +16,8 @@ from typing import Iterator
 import numpy as np
 import pytest
 
-from ddarm_description.testing import held_domain
+from ddarm_description.testing import LoggedProcess as Proc
+from ddarm_description.testing import RosDomain, held_domain
 
 from ddarm_description.motors import load_catalogue
 
@@ -81,61 +79,11 @@ def is_nan_tick(tick: int) -> bool:
     return tick % NAN_EVERY == 5
 
 
-@dataclass
-class RosDomain:
-    domain_id: int
-    env: dict[str, str]
-
-
 @pytest.fixture
 def ros_domain() -> Iterator[RosDomain]:
     """An unused domain id of this package's range, held for the test."""
     with held_domain(DOMAIN_RANGE) as (domain, env):
         yield RosDomain(domain, env)
-
-
-class Proc:
-    """A child process with its combined output in a log file."""
-
-    def __init__(self, args: list[str], env: dict[str, str], log: Path):
-        self.log_path = log
-        self._log = open(log, "w")
-        self.popen = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT)
-
-    def output(self) -> str:
-        if not self._log.closed:
-            self._log.flush()
-        return self.log_path.read_text()
-
-    def wait_for_output(self, text: str, timeout: float) -> None:
-        deadline = time.monotonic() + timeout
-        while text not in self.output():
-            if self.popen.poll() is not None or time.monotonic() > deadline:
-                raise AssertionError(f"{text!r} not in output of {self.popen.args}:\n{self.output()}")
-            time.sleep(0.02)
-
-    def wait(self, timeout: float) -> int:
-        try:
-            return self.popen.wait(timeout)
-        finally:
-            self.close()
-
-    def stop(self, sig: int = signal.SIGINT, timeout: float = 10.0) -> int:
-        """Send ``sig`` and wait; a process still alive after ``timeout`` is killed and the test fails."""
-        if self.popen.poll() is None:
-            self.popen.send_signal(sig)
-        try:
-            return self.popen.wait(timeout)
-        except subprocess.TimeoutExpired:
-            raise AssertionError(f"{self.popen.args[0]} ignored signal {sig} for {timeout} s:\n{self.output()}")
-        finally:
-            self.close()
-
-    def close(self) -> None:
-        if self.popen.poll() is None:
-            self.popen.kill()
-            self.popen.wait()
-        self._log.close()
 
 
 NODE_QOS_DEPTH = 1000
