@@ -7,7 +7,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/scripts/setup.sh" >/dev/null
 # shellcheck disable=SC1091
 . "$root/scripts/env.sh"
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID_BENCH:-230}"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID_BENCH:-250}"   # outside every test suite's range
 out="$(mktemp)"
 for bench in "$root"/bench/*_bench.py; do
   echo "# $(basename "$bench")" >&2

@@ -2,9 +2,12 @@
 recorded, stopped, analysed; metrics checked against physical claims with stated tolerances."""
 import json
 
+import numpy as np
+
 import pytest
 
 from ddarm_description.testing import held_domain
+from ddarm_tools.analysis.bagio import read_bag
 from ddarm_tools.experiments.definition import load_experiment
 from ddarm_tools.experiments.runner import run_experiment
 
@@ -28,10 +31,16 @@ def test_step_short_forms(env, tmp_path, name):
     current sign taken from the raw request: it never settled into the band)."""
     result = run_experiment(load_experiment(name), tmp_path, short=True, env=env)
     counts = result.metrics["recorded_messages"]["topics"]
-    # lossless at the control rate: every tick's clock, joint state and command is in the bag
+    # the simulator starts only once the recorder listens to its topics: every tick is in the bag
     assert counts["/clock"]["messages"] == _ticks(result)
     assert counts["/ddarm/joint_states"]["messages"] == _ticks(result)
-    assert counts["/ddarm/joint2/current_command/stamped"]["messages"] == _ticks(result)
+    # a servo's writer can match the recorder's reader seconds after the start (DDS discovery
+    # under load, which the simulator cannot observe); from its first recorded tick on, no tick
+    # of the command may be missing
+    stamps = read_bag(result.bag, ["/ddarm/joint2/current_command/stamped"])[
+        "/ddarm/joint2/current_command/stamped"].time_s
+    ticks = np.rint(stamps * 1000).astype(int)
+    assert ticks[-1] == _ticks(result) - 1 and np.all(np.diff(ticks) == 1)
     step = result.metrics["analyses"]["step"]
     # the joint reaches the 0.05 rad step: final value within 2 % of the change, settled in the record
     assert abs(step["final_value"] - step["initial_value"] - 0.05) < 0.02 * 0.05
