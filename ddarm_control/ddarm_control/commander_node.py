@@ -7,6 +7,12 @@ without a jump and the references do not depend on sensor noise. ``start: immedi
 profile at the first tick and again whenever a parameter is changed; ``start: goal`` begins it when
 a goal arrives (``/ddarm/commander/goal`` or ``/ddarm/<joint>/goal``): the goal's positions replace
 ``target`` for that run (joints not named keep the current reference).
+
+With ``torque_profile`` set, a torque demand per joint (Nm) is published too, on
+``/ddarm/commander/torque_references`` stamped with the same tick: a step, sine or chirp on the
+position profile's clock (it starts when the position profile starts and shows its start value
+before that). It is what servos in torque or open-loop mode with ``torque_source: commander``
+wait for by stamp, as position servos wait for the references.
 """
 from __future__ import annotations
 
@@ -24,11 +30,14 @@ from ddarm_description import ArmModel, load_arm
 from ddarm_description.parameters import declared
 from ddarm_description.ros_parameters import declare, on_change
 
-from .profiles import (ChirpProfile, FilePlayback, MinimumJerkMove, Profile, ProfileError, SineProfile,
-                       StepProfile, TrapezoidalMove, cartesian_move, load_reference_csv)
+from .profiles import (CHIRP_SWEEPS, ChirpProfile, DelayedStep, FilePlayback, MinimumJerkMove, Profile,
+                       ProfileError, SineProfile, StepProfile, TrapezoidalMove, cartesian_move,
+                       load_reference_csv)
 from .ros_common import LATCHED_QOS, QOS, ThrottledErrors, run, stamp_ns, to_stamp
 
 PROFILES = ("hold", "step", "sine", "chirp", "trapezoidal", "minimum_jerk", "file", "cartesian")
+TORQUE_PROFILES = ("none", "step", "sine", "chirp")
+MAX_TORQUE_NM = 1000.0
 NO_FILE = "none"
 READY_POLL_S = 0.05
 _TWO_PI = 2.0 * math.pi
@@ -50,6 +59,8 @@ class CommanderParameters:
     f0_hz: float = declared(0.5, "Hz", "chirp start frequency", 0.0, 500.0, minimum_open=True)
     f1_hz: float = declared(20.0, "Hz", "chirp end frequency", 0.0, 500.0, minimum_open=True)
     duration_s: float = declared(5.0, "s", "sine and chirp duration", 0.0, 1.0e5, minimum_open=True)
+    chirp_sweep: str = declared("linear", "", "how the chirps (position and torque) sweep f0 → f1: linear in "
+                                              "time, or logarithmic (equal time per decade)", choices=CHIRP_SWEEPS)
     move_duration_s: float = declared(0.0, "s", "minimum-jerk: shortest duration (0: as fast as the limits "
                                                 "allow)", 0.0, 1.0e5)
     max_velocity: tuple[float, ...] = declared((1.0, 1.0, 1.0), "rad/s", "trapezoidal, minimum-jerk and "
@@ -66,6 +77,18 @@ class CommanderParameters:
                                              -10.0, 10.0, length=3)
     progress_period_s: float = declared(0.1, "s", "period of /ddarm/commander/progress, simulated time",
                                         0.001, 10.0)
+    torque_profile: str = declared("none", "", "torque demand published on /ddarm/commander/torque_references "
+                                               "(for servos with torque_source commander in torque or open_loop "
+                                               "mode), on the profile's clock; none: not published",
+                                   choices=TORQUE_PROFILES)
+    torque_offset: tuple[float, ...] = declared((0.0, 0.0, 0.0), "Nm", "torque demand before the step, and the "
+                                                "torque sine and chirp centre, per joint", -MAX_TORQUE_NM,
+                                                MAX_TORQUE_NM, length=3)
+    torque_amplitude: tuple[float, ...] = declared((0.0, 0.0, 0.0), "Nm", "torque step change, or torque sine "
+                                                   "and chirp amplitude, per joint", -MAX_TORQUE_NM,
+                                                   MAX_TORQUE_NM, length=3)
+    torque_step_delay_s: float = declared(0.2, "s", "torque step: time from the profile's start to the step "
+                                                    "(the record before it gives the initial value)", 0.0, 1.0e5)
 
     def validate(self) -> str | None:
         if self.target and len(self.target) != 3:
@@ -95,7 +118,7 @@ def build_profile(p: CommanderParameters, arm: ArmModel, start_q: np.ndarray,
                                    f"joint ranges")
         if p.profile == "sine":
             return SineProfile(target, amplitude, p.frequency_hz, p.duration_s)
-        return ChirpProfile(target, amplitude, p.f0_hz, p.f1_hz, p.duration_s)
+        return ChirpProfile(target, amplitude, p.f0_hz, p.f1_hz, p.duration_s, p.chirp_sweep)
     if p.profile == "trapezoidal":
         return TrapezoidalMove(start_q, target, p.max_velocity, p.max_acceleration)
     if p.profile == "minimum_jerk":
@@ -104,6 +127,18 @@ def build_profile(p: CommanderParameters, arm: ArmModel, start_q: np.ndarray,
     if p.profile == "file":
         return FilePlayback(load_reference_csv(p.reference_file, arm.n, arm), p.dwell_s, p.loops)
     return cartesian_move(arm, p.tip_target, start_q, p.max_velocity, p.max_acceleration)
+
+
+def build_torque_profile(p: CommanderParameters) -> Profile | None:
+    """The torque demand (Nm per joint, in the samples' ``position``) that ``p`` describes, or None."""
+    offset, amplitude = np.array(p.torque_offset), np.array(p.torque_amplitude)
+    if p.torque_profile == "none":
+        return None
+    if p.torque_profile == "step":
+        return DelayedStep(offset, offset + amplitude, p.torque_step_delay_s)
+    if p.torque_profile == "sine":
+        return SineProfile(offset, amplitude, p.frequency_hz, p.duration_s)
+    return ChirpProfile(offset, amplitude, p.f0_hz, p.f1_hz, p.duration_s, p.chirp_sweep)
 
 
 class CommanderNode(Node):
@@ -115,6 +150,8 @@ class CommanderNode(Node):
         self.errors = ThrottledErrors(self)
         self._reference: np.ndarray | None = None   # current reference position, rad
         self._profile: Profile | None = None
+        self._torque_profile = build_torque_profile(self.params)
+        self._torque_started = False
         self._t0_ns = 0
         self._pending_start = self.params.start == "immediate"
         self._goal: np.ndarray | None = None
@@ -135,10 +172,11 @@ class CommanderNode(Node):
         # The references publisher appears once the simulator's /clock and joint states are
         # matched (the first tick needs both): servos that
         # follow the commander wait for it before they answer the simulator (lockstep start).
-        self.pub_references = None
+        self.pub_references = self.pub_torque = None
         self._ready_timer = self.create_timer(READY_POLL_S, self._check_ready,
                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._m = JointState(name=self.joints)
+        self._m_torque = JointState(name=self.joints)
         on_change(self, lambda: self.params, self._apply)
         self.get_logger().info(f"commander: profile {self.params.profile}, start {self.params.start}; "
                                f"waiting for /clock")
@@ -149,16 +187,23 @@ class CommanderNode(Node):
         self._ready_timer.cancel()
         self.destroy_timer(self._ready_timer)
         self.pub_references = self.create_publisher(JointState, "/ddarm/commander/references", QOS)
+        self.pub_torque = self.create_publisher(JointState, "/ddarm/commander/torque_references", QOS)
         self.get_logger().info("commander ready")
 
     # ---------------------------------------------------------------- parameters
     def _apply(self, new: CommanderParameters) -> str | None:
+        try:
+            torque_profile = build_torque_profile(new)
+        except ValueError as exc:
+            return str(exc)
         if self._reference is not None:
             try:      # refuse now what could not run later
                 build_profile(new, self.arm, self._reference)
             except ValueError as exc:
                 return str(exc)
         self.params = new
+        # the new torque demand holds its start value until the profiles (re)start
+        self._torque_profile, self._torque_started = torque_profile, False
         if new.start == "immediate":
             self._pending_start = True
         return None
@@ -247,6 +292,12 @@ class CommanderNode(Node):
             m.position, m.velocity, m.effort = s.position.tolist(), s.velocity.tolist(), s.acceleration.tolist()
         self.pub_references.publish(m)
         self.published += 1
+        if self._torque_profile is not None:
+            tm = self._m_torque
+            tm.header.stamp = m.header.stamp
+            elapsed = (t - self._t0_ns) * 1e-9 if self._torque_started else 0.0
+            tm.effort = self._torque_profile.sample(elapsed).position.tolist()
+            self.pub_torque.publish(tm)
         self._status(t)
 
     def _start(self, t: int) -> None:
@@ -260,12 +311,19 @@ class CommanderNode(Node):
         finally:
             self._goal = None
         self._profile, self._t0_ns = profile, t
-        self.get_logger().info(f"{self.params.profile} started at {t * 1e-9:.3f} s "
-                               f"({profile.duration_s:.3f} s long)")
+        self._torque_started = True
+        torque = "" if self._torque_profile is None else f", torque {self.params.torque_profile}"
+        self.get_logger().info(f"{self.params.profile}{torque} started at {t * 1e-9:.3f} s "
+                               f"({self._duration_s():.3f} s long)")
+
+    def _duration_s(self) -> float:
+        """The running profiles' length: position profile and torque demand together."""
+        durations = [p.duration_s for p in (self._profile, self._torque_profile) if p is not None]
+        return max(durations, default=0.0)
 
     def _status(self, t: int) -> None:
         elapsed = (t - self._t0_ns) * 1e-9
-        done = self._profile is None or self._profile.done(elapsed)
+        done = self._profile is None or elapsed >= self._duration_s()
         if done != self._done:
             self._done = done
             self.pub_done.publish(Bool(data=done))
@@ -273,7 +331,8 @@ class CommanderNode(Node):
                 self.get_logger().info(f"{self.params.profile} done at {t * 1e-9:.3f} s")
         if t >= self._next_progress_ns:
             self._next_progress_ns = t + round(self.params.progress_period_s * 1e9)
-            progress = 1.0 if self._profile is None else self._profile.progress(elapsed)
+            length = self._duration_s()
+            progress = 1.0 if self._profile is None or length <= 0.0 else min(1.0, max(0.0, elapsed / length))
             self.pub_progress.publish(Float64(data=progress))
 
 

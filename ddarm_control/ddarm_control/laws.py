@@ -18,6 +18,7 @@ from .design import (CurrentLoop, NormalisedGains, design_lag_s, pv_gains, pva_g
 from .params import Mode, PositionLaw, ServoParameters
 
 _POSITION_MODES = (Mode.POSITION, Mode.POSITION_ACCEL)
+_TORQUE_MODES = (Mode.TORQUE, Mode.OPEN_LOOP)      # the position reference is not used
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,7 @@ class ServoOutput:
     """One servo sample.
 
     ``error`` is the position error r − θ (rad) in position modes and hold, the torque error
-    τ_demand − τ̂ (Nm) in torque mode, 0 in passive. ``saturated`` is true when the current clamp,
+    τ_demand − τ̂ (Nm) in torque mode, 0 in passive and open loop. ``saturated`` is true when the current clamp,
     the App. C error clamp or the 12-bit D/A clamp limited this sample. ``reference_rejected`` holds
     the reason when this sample's reference was refused (the last good one was used instead).
     """
@@ -220,8 +221,8 @@ class JointServo:
 
         Measurements: position (rad), tach velocity (rad/s), current amplitude (A), torque estimate
         (Nm). Reference: position (rad), velocity (rad/s), acceleration (rad/s²) and feedforward
-        torque (Nm); in torque mode ``feedforward_torque`` is the torque demand and the position
-        reference is not used. ``measurement_stamp`` is the time the measurements were taken
+        torque (Nm); in torque and open-loop modes ``feedforward_torque`` is the torque demand and
+        the position reference is not used. ``measurement_stamp`` is the time the measurements were taken
         (None: now); a measurement is fresh when its stamp advanced and every value is finite.
         """
         self._take_measurement(t, measured_position, measured_velocity, measured_current,
@@ -238,6 +239,14 @@ class JointServo:
             self._switch_pending = False
             self._transfer_offset_a = 0.0
             return self._emit(self._gravity_current_a(position), 0.0, False, rejected)
+        if mode is Mode.OPEN_LOOP:
+            # the thesis's analyser drove the amplifier directly: the excitation is passed on as it
+            # is, without a bumpless offset that would add its own decay to the identified response
+            self._switch_pending = False
+            self._transfer_offset_a = 0.0
+            demanded = self._reference.feedforward_nm * self.loop.amps_per_nm
+            command = min(max(demanded, -self.current_limit_a), self.current_limit_a)
+            return self._emit(command, 0.0, command != demanded, rejected)
         clipped = False
         if mode is Mode.TORQUE:
             demand = self._reference.feedforward_nm
@@ -367,7 +376,7 @@ class JointServo:
         applies; the node also runs it on arrival to log a refused topic reference at once)."""
         if not _finite(reference, velocity, acceleration, feedforward):
             return "reference, its derivatives and the feedforward must be finite"
-        if self._mode is not Mode.TORQUE and not self.lower_rad <= reference <= self.upper_rad:
+        if self._mode not in _TORQUE_MODES and not self.lower_rad <= reference <= self.upper_rad:
             return (f"reference {reference:.6g} rad outside the joint range "
                     f"[{self.lower_rad:.6g}, {self.upper_rad:.6g}] rad")
         return None

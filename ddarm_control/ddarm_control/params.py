@@ -24,6 +24,7 @@ class Mode(str, Enum):
     POSITION = "position"                # position + velocity feedback (PV)
     POSITION_ACCEL = "position_accel"    # PV + synthesised acceleration feedback (PVA)
     TORQUE = "torque"                    # closed loop on the torque estimate, with feedforward
+    OPEN_LOOP = "open_loop"              # current = torque demand / k_t, no feedback (drive identification)
     HOLD = "hold"                        # PVA about the position captured on entry
 
 

@@ -90,26 +90,62 @@ class SineProfile(Profile):
                       -moving * self.amplitude * w * w * math.sin(w * t))
 
 
-class ChirpProfile(Profile):
-    """Linear chirp for frequency responses: ``centre + A sin φ(t)``,
-    ``φ = 2π (f0 t + (f1 − f0) t² / (2T))`` so the instantaneous frequency sweeps f0 → f1 over T."""
+class DelayedStep(Profile):
+    """``initial`` until ``delay_s``, then ``final`` (an ideal step, zero derivatives): a step
+    with a record of the value before it, for step-response analyses."""
 
-    def __init__(self, centre, amplitude, f0_hz: float, f1_hz: float, duration_s: float):
+    def __init__(self, initial, final, delay_s: float):
+        self.initial = _vector("initial", initial)
+        self.final = _vector("final", final, self.initial.size)
+        if not (math.isfinite(delay_s) and delay_s >= 0.0):
+            raise ProfileError(f"delay_s must be a finite number >= 0, got {delay_s!r}")
+        self.duration_s = float(delay_s)
+
+    def sample(self, t: float) -> Sample:
+        z = np.zeros_like(self.initial)
+        return Sample((self.final if t >= self.duration_s else self.initial).copy(), z, z.copy())
+
+
+CHIRP_SWEEPS = ("linear", "logarithmic")
+
+
+class ChirpProfile(Profile):
+    """Chirp for frequency responses: ``centre + A sin φ(t)`` with the instantaneous frequency
+    φ'/2π sweeping f0 → f1 over T, either linearly, ``f = f0 + (f1 − f0) t/T``, or
+    logarithmically, ``f = f0 (f1/f0)^(t/T)`` (equal time per decade: what a plant with poles
+    decades apart needs)."""
+
+    def __init__(self, centre, amplitude, f0_hz: float, f1_hz: float, duration_s: float,
+                 sweep: str = "linear"):
         self.centre = _vector("centre", centre)
         self.amplitude = _vector("amplitude", amplitude, self.centre.size)
         self.f0_hz = _positive("f0_hz", f0_hz)
         self.f1_hz = _positive("f1_hz", f1_hz)
         self.duration_s = _positive("duration_s", duration_s)
+        if sweep not in CHIRP_SWEEPS:
+            raise ProfileError(f"sweep must be one of {', '.join(CHIRP_SWEEPS)}, got {sweep!r}")
+        if sweep == "logarithmic" and self.f0_hz == self.f1_hz:
+            sweep = "linear"          # the same constant frequency, without the 0/0 of the log form
+        self.sweep = sweep
+        self._rate = (math.log(self.f1_hz / self.f0_hz) if sweep == "logarithmic"
+                      else self.f1_hz - self.f0_hz) / self.duration_s
 
     def frequency_hz(self, t: float) -> float:
-        return self.f0_hz + (self.f1_hz - self.f0_hz) * min(max(t, 0.0), self.duration_s) / self.duration_s
+        t = min(max(t, 0.0), self.duration_s)
+        if self.sweep == "logarithmic":
+            return self.f0_hz * math.exp(self._rate * t)
+        return self.f0_hz + self._rate * t
 
     def sample(self, t: float) -> Sample:
         t = min(max(t, 0.0), self.duration_s)
-        k = (self.f1_hz - self.f0_hz) / self.duration_s
-        phase = 2.0 * math.pi * (self.f0_hz * t + 0.5 * k * t * t)
-        dphase = 2.0 * math.pi * self.frequency_hz(t)
-        ddphase = 2.0 * math.pi * k
+        f = self.frequency_hz(t)
+        if self.sweep == "logarithmic":
+            phase = 2.0 * math.pi * (f - self.f0_hz) / self._rate
+            ddphase = 2.0 * math.pi * f * self._rate
+        else:
+            phase = 2.0 * math.pi * (self.f0_hz * t + 0.5 * self._rate * t * t)
+            ddphase = 2.0 * math.pi * self._rate
+        dphase = 2.0 * math.pi * f
         moving = 1.0 if t < self.duration_s else 0.0
         a = self.amplitude
         return Sample(self.centre + a * math.sin(phase), moving * a * dphase * math.cos(phase),

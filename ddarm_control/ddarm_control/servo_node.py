@@ -3,7 +3,8 @@
 The node is an adapter around ``JointServo``: it collects the inputs of each lockstep tick by stamp,
 calls ``step`` once per tick and answers with a current command stamped like the joint state it
 answers. Tick t_k is answered when the joint state, the phase currents, the commander's references
-(``reference_source: commander``) and the torque estimate (torque mode) stamped t_k are all in;
+(``reference_source: commander``), the commander's torque demand (torque and open-loop modes with
+``torque_source: commander``) and the torque estimate (torque mode) stamped t_k are all in;
 inputs of different ticks are never mixed. An input that has not arrived for more than
 ``stale_periods`` periods is no longer waited for (its last value is used, an error is logged),
 so a dead commander or estimator cannot stall the graph; a torque servo without estimates holds.
@@ -35,6 +36,8 @@ from .params import Mode, ServoParameters
 from .ros_common import QOS, ThrottledErrors, default_namespace, run, stamp_ns, to_stamp
 
 REFERENCE_SOURCES = ("commander", "topic")
+TORQUE_SOURCES = ("topic", "commander")
+_DEMAND_MODES = (Mode.TORQUE, Mode.OPEN_LOOP)
 READY_POLL_S = 0.05
 """Wall period of the start-up check that every input topic has a matched publisher."""
 
@@ -45,6 +48,10 @@ class ServoNodeParameters(ServoParameters):
     reference_source: str = declared("commander", "", "position reference: /ddarm/commander/references "
                                                       "(waited for by stamp) or the user topic "
                                                       "/ddarm/<joint>/reference", choices=REFERENCE_SOURCES)
+    torque_source: str = declared("topic", "", "torque demand of the torque and open_loop modes: the user topic "
+                                               "/ddarm/<joint>/torque_reference, or "
+                                               "/ddarm/commander/torque_references (waited for by stamp)",
+                                  choices=TORQUE_SOURCES)
     status_period_s: float = declared(0.1, "s", "period of servo_status, simulated time", 0.001, 10.0)
     schedule_step_rad: float = declared(0.01, "rad", "re-evaluate the gain schedule G_ii(q) when a joint has "
                                                      "moved this far since the last evaluation (it costs about "
@@ -83,12 +90,15 @@ class ServoNode(Node):
         self._currents: dict[int, float] = {}
         self._references: dict[int, tuple[float, float, float]] = {}
         self._torques: dict[int, float] = {}
-        self._last_seen = {"phase_currents": None, "commander references": None, "torque estimates": None}
+        self._demands: dict[int, float] = {}
+        self._last_seen = {"phase_currents": None, "commander references": None, "torque estimates": None,
+                           "commander torque references": None}
         self._latest_current_a = 0.0
         self._latest_reference: tuple[float, float, float] | None = None
         self._latest_torque_nm = 0.0
         self._measurement: tuple[int, float, float, np.ndarray] | None = None   # last joint state
         self._first_stamp: int | None = None
+        self._newest_state_ns = -1              # newest joint-state stamp received, answered or not
         self._answered_ns = -1
         self._sample_ns: int | None = None      # stamp of the last computed sample (decimation)
         self._command_a = 0.0
@@ -110,6 +120,8 @@ class ServoNode(Node):
         self.create_subscription(JointState, "/ddarm/torque_estimates", self._on_torque_estimates, QOS)
         self.create_subscription(Float64, f"/ddarm/{j}/reference", self._on_reference_topic, QOS)
         self.create_subscription(Float64, f"/ddarm/{j}/torque_reference", self._on_torque_reference, QOS)
+        self.sub_demands = self.create_subscription(JointState, "/ddarm/commander/torque_references",
+                                                    self._on_torque_references, QOS)
         self.create_subscription(ClockMsg, "/clock", self._on_clock, QOS)
         self.pub_state = self.create_publisher(JointState, f"/ddarm/{j}/servo_state", QOS)
         self.pub_status = self.create_publisher(DiagnosticArray, f"/ddarm/{j}/servo_status", QOS)
@@ -131,6 +143,8 @@ class ServoNode(Node):
                    if s.get_publisher_count() == 0]
         if self.params.reference_source == "commander" and self.sub_references.get_publisher_count() == 0:
             missing.append(self.sub_references.topic_name)
+        if self.params.torque_source == "commander" and self.sub_demands.get_publisher_count() == 0:
+            missing.append(self.sub_demands.topic_name)
         if missing:
             return
         self._ready_timer.cancel()
@@ -177,6 +191,7 @@ class ServoNode(Node):
         idx = self._index(msg.name)
         n = len(msg.name)
         valid = idx is not None and len(msg.position) == n and len(msg.velocity) == n
+        self._newest_state_ns = max(self._newest_state_ns, k)
         if k <= self._answered_ns:
             # its tick was answered from /clock while stale: not answered again, but it is the
             # newest measurement, so the next tick is fresh and answered normally
@@ -240,6 +255,18 @@ class ServoNode(Node):
             self._torques[k] = float(msg.effort[idx[0]])
         self._try_answer()
 
+    def _on_torque_references(self, msg: JointState) -> None:
+        k = stamp_ns(msg.header.stamp)
+        idx = self._index(msg.name)
+        if idx is None or len(msg.effort) != len(msg.name) or not math.isfinite(msg.effort[idx[0]]):
+            self.errors.error("torque_references", f"ignored /ddarm/commander/torque_references stamped {k} ns: "
+                                                   f"needs {self.joint} in name and one finite effort (Nm) per "
+                                                   f"name; keeping {self._torque_demand_nm:g} Nm")
+            self._demands[k] = self._torque_demand_nm
+        else:
+            self._demands[k] = float(msg.effort[idx[0]])
+        self._try_answer()
+
     def _on_reference_topic(self, msg: Float64) -> None:
         value = float(msg.data)
         reason = self.servo.reference_problem(value)
@@ -254,6 +281,10 @@ class ServoNode(Node):
 
     def _on_torque_reference(self, msg: Float64) -> None:
         value = float(msg.data)
+        if self.params.torque_source != "topic":
+            self.get_logger().warning(f"/ddarm/{self.joint}/torque_reference {value:g} Nm ignored: torque_source "
+                                      f"is {self.params.torque_source!r}")
+            return
         if not math.isfinite(value):
             self.errors.error("torque_reference", f"refused /ddarm/{self.joint}/torque_reference {value!r} Nm: "
                                                   f"must be finite; keeping {self._torque_demand_nm:g} Nm",
@@ -268,7 +299,9 @@ class ServoNode(Node):
             self._publish_status(t)
         if self._measurement is None or t <= self._answered_ns:
             return
-        if t - self._measurement[0] > (self.params.stale_periods + 0.5) * self._period_ns:
+        # stale when no joint state arrived, not when the ticks wait for another input (a joint
+        # state buffered behind a late demand is not answered yet, but it is there)
+        if t - self._newest_state_ns > (self.params.stale_periods + 0.5) * self._period_ns:
             # joint states stopped: answer the clock's tick from the old measurement; the servo
             # sees the stamp did not advance, declares the joint stale and holds
             m = self._measurement
@@ -307,6 +340,11 @@ class ServoNode(Node):
             ok, reference = self._input("commander references", self._references, k, self._latest_reference)
             if not ok:
                 return
+        demand = self._torque_demand_nm
+        if self.servo.mode in _DEMAND_MODES and self.params.torque_source == "commander":
+            ok, demand = self._input("commander torque references", self._demands, k, self._torque_demand_nm)
+            if not ok:
+                return
         torque = self._latest_torque_nm
         if self.servo.mode is Mode.TORQUE:
             ok, torque = self._input("torque estimates", self._torques, k, None)
@@ -317,13 +355,14 @@ class ServoNode(Node):
                 self._set_mode_parameter(Mode.HOLD)
                 torque = self._latest_torque_nm
         position, velocity, q = self._joint_states[k]
+        self._torque_demand_nm = demand
         self._answer(k, k, position, velocity, q, current, reference, torque)
 
     def _answer(self, k: int, measured_ns: int, position: float, velocity: float, q: np.ndarray,
                 current_a: float, reference, torque_nm: float) -> None:
         """Answer tick k (ns) exactly once, from a measurement stamped ``measured_ns``."""
         self._answered_ns = k
-        for buffer in (self._joint_states, self._currents, self._references, self._torques):
+        for buffer in (self._joint_states, self._currents, self._references, self._torques, self._demands):
             for s in [s for s in buffer if s <= k]:
                 del buffer[s]
         self._measurement = (measured_ns, position, velocity, q)

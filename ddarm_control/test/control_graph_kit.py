@@ -169,13 +169,16 @@ class FakeSim:
     Joints in ``joints`` are simulated on a SingleJointPlant with J = G_ii(nominal) from the
     nominal configuration; the others are published at their nominal angle, at rest.
     ``references(t)``, if given, returns per-joint (position, velocity, acceleration) arrays
-    published as /ddarm/commander/references stamped t_k.
+    published as /ddarm/commander/references stamped t_k. ``torque_references(k)``, if given,
+    returns the per-joint torque demand (Nm) published as /ddarm/commander/torque_references
+    stamped t_k (None: nothing published that tick).
     """
 
     def __init__(self, graph: RosSide, joints: list[str], *,
                  references: Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None,
                  sensors: SensorOptions = SensorOptions(False, False, False), timeout_s: float = 5.0,
-                 await_references: bool = False):
+                 await_references: bool = False,
+                 torque_references: Callable[[int], np.ndarray | None] | None = None):
         from ddarm_control.laws import JointServo
         from ddarm_control.params import ServoParameters
         self.g = graph
@@ -201,6 +204,9 @@ class FakeSim:
         self.pub_js = n.create_publisher(JointState, "/ddarm/joint_states", QOS)
         self.pub_pc = {j: n.create_publisher(JointState, f"/ddarm/{j}/phase_currents", QOS) for j in self.names}
         self.pub_refs = n.create_publisher(JointState, "/ddarm/commander/references", QOS)
+        self.torque_references = torque_references
+        self.pub_torque_refs = (n.create_publisher(JointState, "/ddarm/commander/torque_references", QOS)
+                                if torque_references is not None else None)
         for j in self.names:
             n.create_subscription(JointState, f"/ddarm/{j}/current_command/stamped",
                                   lambda m, j=j: self._on_command(j, m), QOS)
@@ -277,6 +283,11 @@ class FakeSim:
                            effort=list(map(float, rdd)))
             m.header.stamp = stamp
             self.pub_refs.publish(m)
+        demand = None if self.torque_references is None else self.torque_references(k)
+        if demand is not None:
+            m = JointState(name=self.names, effort=list(map(float, demand)))
+            m.header.stamp = stamp
+            self.pub_torque_refs.publish(m)
         if not self.g.spin_until(lambda: tick.answered >= self.expected and (
                 not self.await_references or t in self.received_references), self.timeout_s):
             self.timeouts += 1

@@ -11,7 +11,7 @@ from std_msgs.msg import Bool, Float64
 
 from control_graph_kit import FakeSim, RosSide, commander_process, domain_id
 from ddarm_control.profiles import MinimumJerkMove, SineProfile, cartesian_target
-from ddarm_control.ros_common import LATCHED_QOS, QOS
+from ddarm_control.ros_common import LATCHED_QOS, QOS, stamp_ns
 
 pytestmark = pytest.mark.integration
 DOMAIN = domain_id(1)
@@ -137,9 +137,12 @@ def test_file_playback_and_cartesian_target(graph, commander, tmp_path):
     commander(profile="file", start="immediate", reference_file=str(path), dwell_s=0.01, loops=2)
     sim.wait_ready()
     sim.step(60)
-    # rows held 10 ms each, the file played twice, then the last row is held
-    for k, row in ((1, 0), (9, 0), (10, 1), (19, 1), (20, 0), (35, 1), (59, 1)):
-        np.testing.assert_array_equal(refs(sim, k)[0], rows[row])
+    # rows held 10 ms each, the file played twice, then the last row is held; the playback starts
+    # on tick 0, or tick 1 when the first tick fell into the commander's discovery (commander_sim)
+    k0 = next(k for k in range(1, 60) if np.array_equal(refs(sim, k)[0], rows[1])) - 10
+    assert k0 in (0, 1)
+    for k, row in ((1, 0), (9, 0), (10, 1), (19, 1), (20, 0), (35, 1), (58, 1)):
+        np.testing.assert_array_equal(refs(sim, k0 + k)[0], rows[row])
     tip = sim.arm.tip_position(q0 + [0.1, 0.05, -0.05])
     assert graph.set_parameter(NODE, "tip_target", tip.tolist()) == (True, "")
     assert graph.set_parameter(NODE, "profile", "cartesian") == (True, "")
@@ -147,3 +150,44 @@ def test_file_playback_and_cartesian_target(graph, commander, tmp_path):
     goal = cartesian_target(sim.arm, tip, rows[1])
     np.testing.assert_allclose(refs(sim, 1559)[0], goal, atol=1e-12)
     np.testing.assert_allclose(sim.arm.tip_position(refs(sim, 1559)[0]), tip, atol=1e-9)
+
+
+def test_torque_demands_are_stamped_per_tick_and_follow_their_profiles(graph, commander):
+    """torque_profile: a step on the profile's clock, then a logarithmic chirp, each sample equal to
+    the core profile at the tick's time; bad torque parameters are refused with the reason."""
+    from ddarm_control.profiles import ChirpProfile, DelayedStep
+    sim = commander_sim(graph)
+    torque = {}
+    graph.node.create_subscription(JointState, "/ddarm/commander/torque_references",
+                                   lambda m: torque.__setitem__(stamp_ns(m.header.stamp), np.array(m.effort)), QOS)
+    p = commander(profile="hold", start="immediate", torque_profile="step", torque_offset="[0.0, -5.0, 0.0]",
+                  torque_amplitude="[0.0, 40.0, 0.0]", torque_step_delay_s=0.03)
+    sim.wait_ready()
+    sim.step(60)
+    # the sim waits for the references only: the last torque demand may still be on its way
+    graph.spin_until(lambda: len(torque) >= len(sim.received_references), 5.0)
+    assert sorted(torque) == sorted(sim.received_references), "one torque demand per reference tick"
+    k0 = min(torque) // 1_000_000                  # the profiles start on the first tick handled
+    step = DelayedStep([0.0, -5.0, 0.0], [0.0, 35.0, 0.0], 0.03)
+    for k in range(k0, 60):
+        np.testing.assert_array_equal(torque[k * 1_000_000], step.sample((k - k0) * TICK).position)
+    assert "hold, torque step started" in p.text()
+
+    for name, value, word in (("torque_amplitude", [0.0, math.nan, 0.0], "torque_amplitude"),
+                              ("torque_offset", [0.0, 1.0], "torque_offset"),
+                              ("torque_profile", "ramp", "torque_profile"),
+                              ("chirp_sweep", "cubic", "chirp_sweep")):
+        ok, reason = graph.set_parameter(NODE, name, value)
+        assert not ok and word in reason, (name, reason)
+    for name, value in (("chirp_sweep", "logarithmic"), ("f0_hz", 1.0), ("f1_hz", 100.0), ("duration_s", 0.05),
+                        ("torque_profile", "chirp")):
+        assert graph.set_parameter(NODE, name, value) == (True, "")
+    torque.clear()
+    sim.step(80)
+    # the last change restarted the profiles at one of the new ticks: find it from the samples
+    chirp = ChirpProfile([0.0, -5.0, 0.0], [0.0, 40.0, 0.0], 1.0, 100.0, 0.05, "logarithmic")
+    ks = sorted(k // 1_000_000 for k in torque)
+    start = next(k for k in ks if np.allclose(torque[k * 1_000_000], chirp.sample(0.0).position, atol=1e-12)
+                 and np.allclose(torque[(k + 5) * 1_000_000], chirp.sample(5 * TICK).position, atol=1e-12))
+    for k in range(start, ks[-1] + 1):
+        np.testing.assert_allclose(torque[k * 1_000_000], chirp.sample((k - start) * TICK).position, atol=1e-12)

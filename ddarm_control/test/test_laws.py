@@ -151,6 +151,24 @@ def test_torque_mode_tracks_the_estimate():
     assert est[-1] == pytest.approx(demand, rel=5e-3)
 
 
+def test_open_loop_passes_the_demand_on_without_feedback():
+    """Open loop (drive identification): the command is the demand's current (1/(k_t × the current
+    loop's DC gain) A per Nm, so the drive's torque equals the demand at DC) at once, without feedback
+    (the measured torque is ignored) and without a bumpless offset after a switch from PVA."""
+    s = servo("joint2", mode="position_accel")
+    for k in range(20):
+        s.step(k * 1e-3, 1.0, 0.0, 2.0, 0.0, 1.05, 0.0, 0.0)         # a large PVA output
+    assert s.set_mode("open_loop") is None
+    for k, demand in enumerate((10.0, -25.0, 0.0)):
+        out = s.step((20 + k) * 1e-3, 1.0, 3.0, 1.0, 99.0, 7.0, 0.0, demand)   # off-range position: unused
+        assert out.reference_rejected is None and out.mode is Mode.OPEN_LOOP
+        assert out.current_command_a == pytest.approx(demand * s.loop.amps_per_nm, rel=1e-12)
+    out = s.step(0.1, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1e6)
+    assert out.saturated and out.current_command_a == pytest.approx(s.current_limit_a)
+    out = s.step(0.101, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, math.nan)      # a NaN demand: the last good one
+    assert out.reference_rejected and out.current_command_a == pytest.approx(s.current_limit_a)
+
+
 # ---------------------------------------------------------------- input checks
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, 3.0, 0.1])
 def test_bad_reference_is_refused_and_last_good_kept(bad):
@@ -232,3 +250,12 @@ def test_every_parameter_is_declared_and_documented():
     for spec in parameter_specs():
         assert spec.description and spec.check(spec.default) is None, spec.name
     assert parameter_table_markdown() in DOC.read_text(), "regenerate the table in docs/CONTROL.md"
+
+
+def test_the_node_parameter_tables_are_documented():
+    from ddarm_description.parameters import parameter_table_markdown as table
+    from ddarm_control.commander_node import CommanderParameters
+    from ddarm_control.servo_node import ServoNodeParameters
+    text = DOC.read_text()
+    assert table(ServoNodeParameters, ServoParameters) in text, "regenerate the servo node table in docs/CONTROL.md"
+    assert table(CommanderParameters) in text, "regenerate the commander table in docs/CONTROL.md"

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ddarm_description import UnreachableError, load_arm
-from ddarm_control.profiles import (ChirpProfile, FilePlayback, MinimumJerkMove, ProfileError,
+from ddarm_control.profiles import (ChirpProfile, DelayedStep, FilePlayback, MinimumJerkMove, ProfileError,
                                     SineProfile, StepProfile, TrapezoidalMove, cartesian_move,
                                     cartesian_target, parse_reference_csv)
 
@@ -40,6 +40,36 @@ def test_chirp_sweeps_and_derivatives_agree():
     # central differences at 0.1 ms against the analytic derivatives: error ~ (ω dt)²/6 ≤ 0.3 %
     np.testing.assert_allclose(np.gradient(q[:, 0], 1e-4)[inner], v[inner, 0], atol=0.003 * 0.01 * 2 * np.pi * 20)
     np.testing.assert_allclose(np.gradient(v[:, 0], 1e-4)[inner], a[inner, 0], atol=0.006 * 0.01 * (2 * np.pi * 20) ** 2)
+
+
+
+def test_logarithmic_chirp_spends_equal_time_per_decade():
+    p = ChirpProfile([0.0], [0.01], 0.1, 100.0, 3.0, sweep="logarithmic")
+    assert p.frequency_hz(0.0) == pytest.approx(0.1) and p.frequency_hz(1.0) == pytest.approx(1.0)
+    assert p.frequency_hz(3.0) == pytest.approx(100.0)
+    t, q, v, a = _samples(p, dt=1e-5, extra=0.0)
+    inner = slice(2, -2)
+    # same central-difference bound as the linear chirp, at 0.01 ms and 100 Hz: (ω dt)²/6 < 1e-4
+    np.testing.assert_allclose(np.gradient(q[:, 0], 1e-5)[inner], v[inner, 0], atol=1e-3 * 0.01 * 2 * np.pi * 100)
+    np.testing.assert_allclose(np.gradient(v[:, 0], 1e-5)[inner], a[inner, 0], atol=2e-3 * 0.01 * (2 * np.pi * 100) ** 2)
+    # zero crossings: the instantaneous frequency from their spacing follows f0 (f1/f0)^(t/T)
+    up = np.nonzero((q[:-1, 0] < 0) & (q[1:, 0] >= 0))[0]
+    mid, period = 0.5 * (t[up[1:]] + t[up[:-1]]), np.diff(t[up])
+    late = mid > 2.0          # f > 10 Hz: f changes < 25 % per period, 1/period ≈ f(mid) to 0.3 %
+    np.testing.assert_allclose(1.0 / period[late], [p.frequency_hz(m) for m in mid[late]], rtol=0.01)
+    with pytest.raises(ProfileError, match="sweep"):
+        ChirpProfile([0.0], [0.01], 0.1, 100.0, 3.0, sweep="quadratic")
+
+
+def test_delayed_step_holds_then_jumps():
+    p = DelayedStep([0.0, 1.0], [5.0, 1.0], 0.2)
+    assert list(p.sample(0.1999).position) == [0.0, 1.0] and list(p.sample(0.2).position) == [5.0, 1.0]
+    assert not p.sample(0.3).velocity.any() and p.done(0.2) and not p.done(0.1)
+    for bad in (-0.1, float("nan")):
+        with pytest.raises(ProfileError, match="delay_s"):
+            DelayedStep([0.0], [1.0], bad)
+    with pytest.raises(ProfileError, match="final"):
+        DelayedStep([0.0], [1.0, 2.0], 0.1)
 
 
 @pytest.mark.parametrize("goal", [[1.0, 2.5, -1.0], [0.01, 1.001, -0.2]])

@@ -160,6 +160,37 @@ def test_every_bad_input_is_logged_and_the_servo_keeps_answering(graph, servo):
     assert abs(a[-1] - sim.q0[J2]) < 1e-3, "the last good reference was kept throughout"
 
 
+def test_open_loop_follows_the_commander_torque_demand_by_stamp(graph, servo):
+    """Open loop with torque_source commander: each tick's command is that tick's demand through
+    the current loop's A/Nm, exactly (no feedback, no bumpless offset); a bad demand is logged and
+    the last good one kept; demands that stop are not waited for after stale_periods."""
+    from ddarm_control.laws import JointServo
+    from ddarm_control.params import ServoParameters
+
+    amps_per_nm = JointServo(ServoParameters(joint="joint2")).loop.amps_per_nm
+
+    def demand(k):
+        if k >= 60:
+            return None                                    # the commander stopped
+        value = 0.0 if k < 10 else 20.0 + 0.5 * k
+        return [0.0, math.nan if k == 30 else value, 0.0]
+    sim = FakeSim(graph, ["joint2"], torque_references=demand)
+    p = servo(mode="open_loop", reference_source="topic", torque_source="commander", stale_periods=5)
+    sim.wait_ready()
+    sim.timeout_s = 0.3
+    sim.step(80)
+    got = {a.stamp_ns // 1_000_000: a.value for a in sim.answers["joint2"]}
+    for k in (0, 9, 10, 29, 31, 59):
+        assert got[k] == pytest.approx(demand(k)[1] * amps_per_nm, rel=1e-12), k
+    assert got[30] == pytest.approx(got[29], rel=1e-12), "a NaN demand keeps the last good one"
+    log = p.text()
+    assert "ignored /ddarm/commander/torque_references stamped 30000000 ns" in log
+    # ticks 60-64 wait for a demand (the sim times out), from 65 the last one is used, logged
+    assert sorted(got) == list(range(60)) + list(range(65, 80)), sorted(got)
+    assert got[79] == pytest.approx(got[59], rel=1e-12), "a late input is not a stale joint state: no hold"
+    assert "no commander torque references stamped 65000000 ns" in log
+
+
 def test_stale_joint_states_put_the_joint_in_hold(graph, servo):
     sim = FakeSim(graph, ["joint2"])
     p = servo(mode="position", reference_source="topic", stale_periods=5)

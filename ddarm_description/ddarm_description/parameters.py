@@ -139,11 +139,15 @@ def with_changes(values: T, **changes: Any) -> T:
     return replace(values, **{k: tuple(v) if isinstance(v, list) else v for k, v in changes.items()})
 
 
-def parameter_table_markdown(cls: type) -> str:
-    """The Markdown parameter table of a parameter dataclass, generated from its declarations."""
+def parameter_table_markdown(cls: type, exclude: type | None = None) -> str:
+    """The Markdown parameter table of a parameter dataclass, generated from its declarations;
+    ``exclude``: a base class whose fields are documented elsewhere (a node's own table)."""
     rows = ["| parameter | type | default | unit | range | description |",
             "|---|---|---|---|---|---|"]
+    inherited = {s.name for s in parameter_specs(exclude)} if exclude is not None else set()
     for s in parameter_specs(cls):
+        if s.name in inherited:
+            continue
         if s.type is bool:
             default = str(s.default).lower()
         elif s.is_array:
