@@ -27,13 +27,19 @@ fi
 sim_args=()
 # lockstep starts only once the recorder listens to every simulator topic (no tick lost)
 [ $recording = 1 ] && sim_args+=(-p "startup_listeners:=[/ddarm/recorder]")
+estimating=0
+if [ "${DDARM_ESTIMATOR:-1}" = 1 ] && python -c "import importlib.util as u, sys
+sys.exit(u.find_spec('ddarm_torque_estimator.estimator_node') is None)" 2>/dev/null; then
+  estimating=1
+  # and the estimator hears tick 0 (a servo in torque mode waits for the estimate of every tick)
+  sim_args+=(-p "startup_sensor_listeners:=[/ddarm/estimator]")
+fi
 # shellcheck disable=SC2086
 bash "$root/scripts/start_sim.sh" --ros-args "${sim_args[@]}" ${DDARM_SIM_ARGS:-}
 # shellcheck disable=SC2086
 bash "$root/scripts/start_servos.sh" ${DDARM_SERVO_ARGS:-}
 for j in "${joints[@]}"; do publishers+=("/ddarm/$j/current_command/stamped"); done
-if [ "${DDARM_ESTIMATOR:-1}" = 1 ] && python -c "import importlib.util as u, sys
-sys.exit(u.find_spec('ddarm_torque_estimator.estimator_node') is None)" 2>/dev/null; then
+if [ $estimating = 1 ]; then
   "$root/install/ddarm_torque_estimator/lib/ddarm_torque_estimator/estimator_node" --ros-args \
     -p use_sim_time:=true > "$DDARM_RUN_DIR/estimator.log" 2>&1 &
   echo $! > "$DDARM_RUN_DIR/estimator.pid"

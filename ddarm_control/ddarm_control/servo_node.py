@@ -117,7 +117,8 @@ class ServoNode(Node):
                                                      self._on_phase_currents, QOS)
         self.sub_references = self.create_subscription(JointState, "/ddarm/commander/references",
                                                        self._on_references, QOS)
-        self.create_subscription(JointState, "/ddarm/torque_estimates", self._on_torque_estimates, QOS)
+        self.sub_estimates = self.create_subscription(JointState, "/ddarm/torque_estimates",
+                                                      self._on_torque_estimates, QOS)
         self.create_subscription(Float64, f"/ddarm/{j}/reference", self._on_reference_topic, QOS)
         self.create_subscription(Float64, f"/ddarm/{j}/torque_reference", self._on_torque_reference, QOS)
         self.sub_demands = self.create_subscription(JointState, "/ddarm/commander/torque_references",
@@ -145,6 +146,8 @@ class ServoNode(Node):
             missing.append(self.sub_references.topic_name)
         if self.params.torque_source == "commander" and self.sub_demands.get_publisher_count() == 0:
             missing.append(self.sub_demands.topic_name)
+        if self.servo.mode is Mode.TORQUE and self.sub_estimates.get_publisher_count() == 0:
+            missing.append(self.sub_estimates.topic_name)
         if missing:
             return
         self._ready_timer.cancel()

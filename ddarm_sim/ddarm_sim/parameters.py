@@ -28,6 +28,11 @@ class SimNodeParameters:
                                                    "servos to be discovered", 0.0, 3600.0)
     startup_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. /ddarm/recorder) "
                                                   "that must be subscribed to every simulator topic before tick 0")
+    startup_sensor_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. "
+                                                         "/ddarm/estimator) that must be subscribed to "
+                                                         "/ddarm/joint_states and every phase_currents topic "
+                                                         "before tick 0 (a torque servo waits for the "
+                                                         "estimate of each tick)")
     expected_joints: tuple[str, ...] = declared(JOINTS, "", "joints whose stamped commands lockstep waits for",
                                                 choices=JOINTS)
     passive_joints: tuple[str, ...] = declared((), "", "joints not servoed: bridge open, brake released",

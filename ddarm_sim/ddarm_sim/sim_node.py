@@ -282,7 +282,10 @@ class SimNode(Node):
                 servers |= {(i.node_namespace, i.node_name) for i in infos}
             listeners = {(i.node_namespace, i.node_name)
                          for i in self.get_subscriptions_info_by_topic("/ddarm/joint_states")}
-            absent = [n for n in self.params.startup_listeners if not self._listens_to_all(n)]
+            absent = [n for n in self.params.startup_listeners if not self._listens_to(n, self._all_topics())]
+            absent += [n for n in self.params.startup_sensor_listeners
+                       if not self._listens_to(n, [self.pub_joints.topic_name]
+                                               + [pub.topic_name for pub in self.pub_currents])]
             if (not missing and not absent and servers <= listeners
                     and self.pub_joints.get_subscription_count() >= len(servers)):
                 return
@@ -293,11 +296,13 @@ class SimNode(Node):
                 return
             executor.spin_once(timeout_sec=0.05)
 
-    def _listens_to_all(self, node: str) -> bool:
+    def _all_topics(self) -> list[str]:
+        return [pub.topic_name for pub in (self.pub_clock, self.pub_joints, self.pub_truth, self.pub_drive,
+                                           self.pub_status, *self.pub_currents)]
+
+    def _listens_to(self, node: str, topics: list[str]) -> bool:
         namespace, _, name = node.rpartition("/")
         namespace = namespace or "/"
-        topics = [pub.topic_name for pub in (self.pub_clock, self.pub_joints, self.pub_truth, self.pub_drive,
-                                             self.pub_status, *self.pub_currents)]
         return all(any((i.node_namespace, i.node_name) == (namespace, name)
                        for i in self.get_subscriptions_info_by_topic(topic)) for topic in topics)
 

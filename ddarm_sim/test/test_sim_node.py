@@ -162,3 +162,37 @@ def test_load_starts_at_the_requested_tick(domain, tmp_path):
                               external_torque_nm="[0.0,0.0,30.0]")
     np.testing.assert_array_equal(plain[:151], loaded[:151])   # the tick at 150 ms still integrates unloaded
     assert not np.array_equal(plain[200:], loaded[200:])
+
+
+def test_lockstep_start_waits_for_the_sensor_listeners(domain, tmp_path):
+    """startup_sensor_listeners: no tick before the named node hears the joint states and every
+    phase-current topic, so it gets tick 0 (the estimator must: a torque servo waits for it)."""
+    sim_log = tmp_path / "sim.log"
+    sim = start(sim_command(duration_s=0.05, startup_sensor_listeners="[/ddarm/late_listener]"), domain.env(), sim_log)
+    responder = start(responder_command(tmp_path / "r.npy", duration_ticks=50), domain.env(), tmp_path / "r.log")
+    rclpy.init(domain_id=domain.id)
+    observer, late = Node("observer"), None
+    try:
+        clocks, stamps = [], []
+        from rosgraph_msgs.msg import Clock
+        observer.create_subscription(Clock, "/clock", clocks.append, QOS)
+        end = time.monotonic() + 3.0          # servos (the responder) are up within this; the sim must still wait
+        while time.monotonic() < end:
+            rclpy.spin_once(observer, timeout_sec=0.05)
+        assert not clocks, "the simulator ticked before its sensor listener subscribed"
+        late = Node("late_listener", namespace="/ddarm")
+        late.create_subscription(JointState, "/ddarm/joint_states", lambda m: stamps.append(m.header.stamp), QOS)
+        for j in ("joint1", "joint2", "joint3"):
+            late.create_subscription(JointState, f"/ddarm/{j}/phase_currents", lambda m: None, QOS)
+        end = time.monotonic() + 60.0
+        while sim.poll() is None and time.monotonic() < end:
+            rclpy.spin_once(late, timeout_sec=0.01)
+            rclpy.spin_once(observer, timeout_sec=0.0)
+        assert stamps and (stamps[0].sec, stamps[0].nanosec) == (0, 0), "the listener got tick 0"
+    finally:
+        for n in (observer, late):
+            if n is not None:
+                n.destroy_node()
+        rclpy.shutdown()
+        stop(sim)
+        stop(responder)

@@ -158,3 +158,23 @@ def test_frequency_analysis_rejects_unusable_input():
         fr.bandwidth_3db(flat, low_band_ratio=200.0)
     with pytest.raises(AnalysisInputError, match="coherence"):
         fr.fit_two_pole(fr.FrequencyResponse(f, np.ones(50, complex), np.full(50, 0.1)))
+
+
+def test_no_load_poles_are_recovered_from_the_loaded_drive_model():
+    """The catalogue drive loaded with the arm's base inertia has a 0.17 Hz slow pole; scaling a0
+    by J/J_m gives back the catalogue's no-load 3.65/68 Hz (to rounding: the model is exact)."""
+    from ddarm_description import load_arm
+    from ddarm_tools.analysis.frequency import no_load_poles_hz
+    arm = load_arm("mit_3dof")
+    drive = arm.catalogue.drive("bl35")
+    rotor = drive.motor.rotor_inertia_kg_m2
+    total = float(arm.inertia_matrix(np.radians([-120.0, 90.0, -10.0]))[0, 0])
+    _, den = drive.transfer_function(total - rotor)
+    den = np.asarray(den, dtype=float) / den[0]
+    loaded = drive.open_loop_poles_hz(total - rotor)
+    assert loaded[0] < 0.1 * drive.open_loop_poles_hz()[0], "the arm moves the slow pole a decade down"
+    np.testing.assert_allclose(no_load_poles_hz(den[1], den[2], total, rotor), drive.open_loop_poles_hz(), rtol=1e-9)
+    with pytest.raises(AnalysisInputError, match="rotor inertia"):
+        no_load_poles_hz(den[1], den[2], rotor / 2, rotor)
+    with pytest.raises(AnalysisInputError):
+        no_load_poles_hz(den[1], den[2], float("nan"), rotor)

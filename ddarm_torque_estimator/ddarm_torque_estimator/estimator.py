@@ -215,6 +215,36 @@ class TorqueEstimator:
         return Estimate(torque, currents, residual, fault)
 
 
+class ResidualPersistence:
+    """Debounce of the KCL-residual fault of one joint, sample by sample.
+
+    A residual above the threshold is confirmed as a sensor fault only after ``samples``
+    consecutive such samples. A broken channel or a jumped offset persists; the zero-sequence
+    current that unequal rail clipping of the independent per-phase H-bridges drives during a fast
+    current change (docs/DRIVE_MODEL.md) decays with the current loop's 2.2 ms time constant and is
+    not a fault: it carries no torque, and holding the estimate through it blinds the torque loop.
+    """
+
+    def __init__(self, samples: int):
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise ValueError(f"samples must be an integer >= 1, got {samples!r}")
+        self.samples = samples
+        self.run = 0
+        self.transients = 0
+        """Residual samples not confirmed as faults (they ended within ``samples``)."""
+
+    def confirm(self, fault: int) -> int:
+        """The fault bits to act on for this sample's bits ``fault``."""
+        if not fault & FAULT_RESIDUAL:
+            self.run = 0
+            return fault
+        self.run += 1
+        if self.run >= self.samples:
+            return fault
+        self.transients += 1
+        return fault & ~FAULT_RESIDUAL
+
+
 # --- YAML persistence ------------------------------------------------------------------------------
 
 _FIELDS = ("motor", "pole_pairs", "offsets_v", "gain_corrections", "phase_order", "commutation_offset_rad",

@@ -50,6 +50,7 @@ from ddarm_description.ros_parameters import declare, on_change
 
 from .calibration_run import joint_models
 from .estimator import (FAULT_NONFINITE, FAULT_RESIDUAL, FAULT_SATURATED, Calibration, CalibrationError,
+                        ResidualPersistence,
                         TorqueEstimator, load_calibrations, uncalibrated)
 from .matcher import StampMatcher
 
@@ -79,6 +80,10 @@ class EstimatorParameters:
         0.0, "A", "KCL residual (magnitude of i_a + i_b + i_c) above which a sample is a sensor fault; "
         "0 = the calibration file's value",
         0.0, 100.0)
+    residual_persistence_samples: int = declared(
+        10, "samples", "a KCL residual above the threshold is a sensor fault only after this many consecutive "
+        "samples (a broken channel persists; the zero-sequence current of unequal rail clipping in the "
+        "per-phase H-bridges decays in a few ms and carries no torque); 1: at once", 1, 10000, read_only=True)
     flow_correction: bool = declared(True, "", "apply the flow correction (A.i) to the phase currents")
     ripple_compensation: bool = declared(True, "", "correct the Kt(θ) ripple with the calibrated harmonics")
     match_window: int = declared(
@@ -126,6 +131,7 @@ class _Joint:
     period_faults: int = 0
     last_residual_a: float = 0.0
     period_max_residual_a: float = 0.0
+    persistence: ResidualPersistence | None = None
     publisher: Any = None
 
 
@@ -145,7 +151,9 @@ class EstimatorNode(Node):
         # as loaded, before the residual-threshold override (re-applied on every parameter change)
         self._loaded, self._calibration_note = self._load(p)
         self._joints = {j: _Joint(j, self._estimator(self._loaded[j][0], p), self._loaded[j][1],
-                                  faults={name: 0 for _, name in FAULT_NAMES}) for j in p.joints}
+                                  faults={name: 0 for _, name in FAULT_NAMES},
+                                  persistence=ResidualPersistence(p.residual_persistence_samples))
+                       for j in p.joints}
         on_change(self, lambda: self.params, self._apply)
 
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=p.qos_depth, reliability=ReliabilityPolicy.RELIABLE,
@@ -275,7 +283,7 @@ class EstimatorNode(Node):
         efforts = []
         for k, (name, joint) in enumerate(self._joints.items()):
             est = joint.estimator.estimate(np.asarray(sample[name], dtype=float), np.asarray(angles[k]))
-            fault = int(est.fault)
+            fault = joint.persistence.confirm(int(est.fault))
             residual = float(est.residual_a)
             joint.last_residual_a = residual
             joint.period_max_residual_a = max(joint.period_max_residual_a, abs(residual))
@@ -341,6 +349,7 @@ class EstimatorNode(Node):
                       "held_in_a_row": j.held_in_a_row, "kcl_residual_a": f"{j.last_residual_a:.4f}",
                       "max_kcl_residual_a": f"{j.period_max_residual_a:.4f}",
                       "residual_threshold_a": f"{c.residual_threshold_a:.4f}",
+                      "residual_transients": str(j.persistence.transients),
                       **{f"faults_{k}": v for k, v in j.faults.items()}}
             msg.status.append(_status(jl, f"{NAMESPACE}/{NODE_NAME}/{name}", jt, name, values))
             j.period_faults = 0

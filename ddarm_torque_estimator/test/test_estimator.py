@@ -237,3 +237,28 @@ def test_bad_file_level_errors(tmp_path):
 def test_calibration_built_in_code_is_validated(chain):
     with pytest.raises(CalibrationError, match="commutation_offset_rad"):
         matched_calibration(chain, commutation_offset_rad=float("nan"))
+
+
+def test_residual_fault_is_confirmed_only_when_it_persists():
+    from ddarm_torque_estimator.estimator import ResidualPersistence
+    p = ResidualPersistence(3)
+    # a 2-sample zero-sequence transient passes; other faults are never delayed
+    assert [p.confirm(f) for f in (FAULT_RESIDUAL, FAULT_RESIDUAL, 0)] == [0, 0, 0]
+    assert p.confirm(FAULT_NONFINITE) == FAULT_NONFINITE
+    assert p.confirm(FAULT_RESIDUAL | FAULT_SATURATED) == FAULT_SATURATED
+    # a broken channel: the third consecutive sample and every later one is a fault
+    got = [p.confirm(FAULT_RESIDUAL) for _ in range(5)]
+    assert got == [0, FAULT_RESIDUAL, FAULT_RESIDUAL, FAULT_RESIDUAL, FAULT_RESIDUAL]
+    assert p.transients == 4
+    assert ResidualPersistence(1).confirm(FAULT_RESIDUAL) == FAULT_RESIDUAL, "1: at once"
+    for bad in (0, -1, 2.5, True):
+        with pytest.raises(ValueError, match="samples"):
+            ResidualPersistence(bad)
+
+
+def test_the_node_parameter_table_is_documented():
+    from pathlib import Path
+    from ddarm_description.parameters import parameter_table_markdown
+    from ddarm_torque_estimator.estimator_node import EstimatorParameters
+    doc = Path(__file__).resolve().parents[2] / "docs" / "TORQUE_ESTIMATOR.md"
+    assert parameter_table_markdown(EstimatorParameters) in doc.read_text(), "regenerate the table"

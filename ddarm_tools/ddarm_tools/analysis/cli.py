@@ -69,6 +69,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--output", default=f"{bagio.JOINT_STATES}:velocity", help="TOPIC:FIELD")
     p.add_argument("--min-coherence", type=float, default=0.8, help="bins below this coherence are not fitted")
     p.add_argument("--band", type=_numbers(2), default=None, help="fit band LO,HI (Hz)")
+    p.add_argument("--load", choices=("arm", "none"), default="arm",
+                   help="what the shaft carries: the arm (G_ii at the recorded configuration; the no-load "
+                        "poles are inferred) or the rotor only (default arm)")
     frf_options(p)
 
     p = command("coupling", "Table 7-II: peak-to-peak ratio of passive to active axis (dB)")
@@ -130,7 +133,7 @@ def run(args: argparse.Namespace) -> Path:
         cm.run_frequency(ctx, report, sig(args.input), sig(args.output), args.segment_s, args.skip_s)
     elif c == "open-loop":
         cm.run_open_loop(ctx, report, arm, sig(args.input), sig(args.output), args.segment_s, args.skip_s,
-                         args.min_coherence, args.band)
+                         args.min_coherence, args.band, args.load)
     elif c == "coupling":
         cm.run_coupling(ctx, report, args.active, args.passive, cm.Signal.parse(args.signal, args.active),
                         args.frequency, args.skip_s)

@@ -225,13 +225,14 @@ def run_frequency(ctx: Context, report: Report, u_signal: Signal, y_signal: Sign
 
 
 def run_open_loop(ctx: Context, report: Report, arm, u_signal: Signal, y_signal: Signal, segment_s,
-                  skip_s: float, min_coherence: float, band_hz):
+                  skip_s: float, min_coherence: float, band_hz, load: str = "arm"):
     motor, drive = _motor(arm, ctx.joint)          # before the bag is read: a wrong joint fails fast
-    data = ctx.read([u_signal.topic, y_signal.topic])
+    topics = [u_signal.topic, y_signal.topic] + ([bagio.JOINT_STATES] if load == "arm" else [])
+    data = ctx.read(list(dict.fromkeys(topics)))
     frf, fs = _frf(ctx, data, u_signal, y_signal, segment_s, skip_s)
     # the servo's command is held for one tick (lockstep), a zero-order hold at the sample rate
     fit = fr.fit_two_pole(frf, min_coherence, band_hz, hold_s=1.0 / fs)
-    report.metrics.update(_metrics(fit), input=str(u_signal), output=str(y_signal), joint=ctx.joint)
+    report.metrics.update(_metrics(fit), input=str(u_signal), output=str(y_signal), joint=ctx.joint, load=load)
     units = f"{_unit(y_signal)}/{_unit(u_signal)}"
     rows = [["poles", f"{fit.poles_hz[0]:.3f} Hz, {fit.poles_hz[1]:.2f} Hz ({'real' if fit.real_poles else 'complex'}, "
                       f"ζ = {fit.damping_ratio:.3g})"],
@@ -239,9 +240,25 @@ def run_open_loop(ctx: Context, report: Report, arm, u_signal: Signal, y_signal:
             ["fitted delay", f"{1e3 * fit.delay_s:.2f} ms"],
             ["fit error (rms)", f"{fit.rms_error_db:.2f} dB, {fit.rms_phase_error_deg:.1f}° over "
                                 f"{fit.fit_band_hz[0]:.3g}-{fit.fit_band_hz[1]:.4g} Hz ({fit.bins_used} bins)"]]
-    thesis = [("yt.ol.slow", fit.poles_hz[0]), ("yt.ol.fast", fit.poles_hz[1])]
     model_poles = drive.open_loop_poles_hz()
     rows.append(["catalogue no-load poles", f"{model_poles[0]:.3f} Hz, {model_poles[1]:.2f} Hz ({motor.name})"])
+    no_load = fit.poles_hz
+    if load == "arm":
+        # the shaft carries the arm: J = G_ii at the recorded configuration (rotor included)
+        names = list(arm.joint_names)
+        q = np.array([np.median(ctx.samples(data, Signal(bagio.JOINT_STATES, "position"), n)[1]) for n in names])
+        total = float(arm.inertia_matrix(q)[names.index(ctx.joint), names.index(ctx.joint)])
+        rotor = motor.rotor_inertia_kg_m2
+        predicted = drive.open_loop_poles_hz(total - rotor)
+        no_load = fr.no_load_poles_hz(fit.a1, fit.a0, total, rotor)
+        report.metrics.update(load_inertia_kg_m2=total, rotor_inertia_kg_m2=rotor, configuration_rad=q.tolist(),
+                              model_poles_with_load_hz=[float(v) for v in predicted], no_load_poles_hz=list(no_load))
+        rows += [["inertia on the shaft", f"{total:.4g} kg m² = G_ii at the median configuration "
+                                          f"{np.round(q, 3).tolist()} rad (rotor {rotor:g} kg m²)"],
+                 ["catalogue poles with this load", f"{predicted[0]:.3f} Hz, {predicted[1]:.2f} Hz"],
+                 ["no-load poles inferred from the fit", f"{no_load[0]:.3f} Hz, {no_load[1]:.2f} Hz "
+                                                         f"(a0 × J/J_m, a1 unchanged)"]]
+    thesis = [("yt.ol.slow", no_load[0]), ("yt.ol.fast", no_load[1])]
     if u_signal.topic.endswith("/current_command/stamped") and y_signal.field == "velocity":
         # ω/I_cmd → tach volts per command volt (the analyser's V/V): × tach gain × amperes per command volt
         volts = fit.dc_gain * arm.catalogue.sensors.tach_gain_v_per_rad_s * drive.current_demand_a_per_v
@@ -254,7 +271,11 @@ def run_open_loop(ctx: Context, report: Report, arm, u_signal: Signal, y_signal:
                 "b0 e^(-sτ)/(s² + a1 s + a0) on the bins with coherence ≥ "
                 f"{min_coherence:g} (complex log error, every decade weighted alike), after dividing out the "
                 "one-tick zero-order hold of the command; the delay τ absorbs the hold's half tick and the "
-                "lockstep delay.")
+                "lockstep delay."
+                + (" The shaft carries the arm (`--load arm`): in fig. 7-3 the inertia enters only "
+                   "a0 = k_t k_b/(J l), so the thesis's no-load poles are those of s² + a1 s + a0 J/J_m "
+                   "(the DC gain k1 k_a/k_b does not depend on the inertia)." if load == "arm" else
+                   " The shaft carries the rotor only (`--load none`): the fitted poles are the no-load poles."))
     report.table(["metric", "value"], rows)
     thesis_table(report, thesis)
     _bode(report, frf, f"Open-loop amplifier + motor response, {ctx.joint}", units, "bode_open_loop", fit)

@@ -28,6 +28,7 @@
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -220,3 +221,21 @@ def fit_two_pole(frf: FrequencyResponse, min_coherence: float = 0.8,
                       rms_error_db=float(np.sqrt(np.mean((20.0 / np.log(10.0) * e[0]) ** 2))),
                       rms_phase_error_deg=float(np.degrees(np.sqrt(np.mean(e[1] ** 2)))),
                       fit_band_hz=(float(f[0]), float(f[-1])), bins_used=int(f.size))
+
+
+def no_load_poles_hz(a1: float, a0: float, total_inertia_kg_m2: float, rotor_inertia_kg_m2: float
+                     ) -> tuple[float, float]:
+    """The two poles (Hz, slow first) of the same amplifier + motor with only its rotor as inertia,
+    from a fit ``s² + a1 s + a0`` measured with ``total_inertia_kg_m2`` on the shaft.
+
+    In fig. 7-3 the inertia enters only a0 = k_t k_b/(J l); a1 = (r + K_i k_a)/l does not depend
+    on it, so the unloaded denominator is s² + a1 s + a0 J/J_m. Friction or a spring on the shaft
+    would break this; the assembled arm's base joint has neither (no gravity about a vertical axis).
+    """
+    if not (math.isfinite(total_inertia_kg_m2) and math.isfinite(rotor_inertia_kg_m2)
+            and total_inertia_kg_m2 >= rotor_inertia_kg_m2 > 0.0):
+        raise AnalysisInputError(f"need total inertia >= rotor inertia > 0, got {total_inertia_kg_m2} and "
+                                 f"{rotor_inertia_kg_m2} kg m²")
+    roots = np.roots([1.0, a1, a0 * total_inertia_kg_m2 / rotor_inertia_kg_m2])
+    slow, fast = np.sort(np.abs(roots)) / (2.0 * np.pi)
+    return float(slow), float(fast)

@@ -18,6 +18,7 @@ from .definition import JOINTS, Experiment, ExperimentError, arm_name
 from .graph import Graph
 
 RECORDER = "/ddarm/recorder"
+ESTIMATOR = "/ddarm/estimator"
 
 
 @dataclass(frozen=True)
@@ -66,8 +67,10 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     if experiment.estimator is not None:
         others.append(graph.add("estimator", "ddarm_torque_estimator", "estimator_node",
                                 {"use_sim_time": True, **experiment.estimator}))
+    # the estimator must hear tick 0: a torque servo waits for each tick's estimate
+    sensor_listeners = {"startup_sensor_listeners": [ESTIMATOR]} if experiment.estimator is not None else {}
     sim_params = {"expected_joints": [j for j in JOINTS if j in experiment.servos],
-                  "startup_listeners": [RECORDER], **experiment.sim, "duration_s": duration}
+                  "startup_listeners": [RECORDER], **sensor_listeners, **experiment.sim, "duration_s": duration}
     sim = graph.add("sim", "ddarm_sim", "sim_node", sim_params)
     started = time.monotonic()
     try:
