@@ -50,3 +50,27 @@ yt.t72.m2base.110.0p5hz: The rigid, exactly balanced simulated linkage does not 
 yt.t72.m2base.110.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
 yt.t72.m1base.95.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
 yt.t72.m1base.95.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+yt.torque.delay: >-
+  Model choice: our torque loop is the servo's PI on the torque estimate (torque_loop_gain 0.5,
+  integral time = the design lag of docs/CONTROL.md) at the 1 ms servo period, around the fig. 7-3
+  current loop (2.2 ms time constant), measured with joint 2 locked by the calibration fixture. The
+  thesis's loop ran in the App. B program, whose control law (CONTROL(TOREST,IERR)) and period are
+  not given, so its gains cannot be reproduced; ours is faster on all three figures (delay, settling,
+  bandwidth), consistently.
+yt.torque.settling: >-
+  Model choice, as for the delay: our PI settles in about 20 ms with 16 % overshoot; the thesis's
+  law and loop period are not given.
+yt.torque.bandwidth: >-
+  Model choice, as for the delay: the estimate follows the demand up to 134 Hz (the delivered torque
+  to 129 Hz), set by the 1 ms loop and the 2.2 ms current loop; the thesis's slower digital loop
+  (period not given) reached about 30 Hz.
+yt.ol.slow: >-
+  Inferred, not measured at no load: the simulated motor cannot leave the arm, so the base joint's
+  drive is identified with the arm on its shaft (fitted 0.160 Hz and 74.5 Hz; the catalogue model
+  with that load gives 0.175 and 71.5 Hz) and the no-load poles are those of s² + a1 s + a0 J/J_m,
+  since in fig. 7-3 only a0 depends on the inertia. Every catalogue motor's amplifier is designed
+  for the thesis's no-load poles (docs/ARM_MODEL.md), so the row checks the simulated drive
+  against that design through a real run.
+yt.ol.fast: >-
+  Inferred from the loaded fit as for the slow pole; the fast pole barely moves with the load
+  (the thesis says the same), here 74.5 Hz loaded against 71.4 Hz inferred.

@@ -64,6 +64,15 @@ def test_reproduction_table_verdicts_and_missing_rows(tmp_path):
     assert header == "quantity,unit,seed_value,ours,error_pct,verdict,source"
 
 
+def test_worst_coupling_row_is_the_largest_table_7_ii_row(tmp_path):
+    rows, missing = build_table({"yt.t72.m2m1.95.0p5hz": -58.0, "yt.t72.m2base.95.5hz": -41.5, "yt.km": 2.3},
+                                {}, tmp_path)
+    ours = {r.seed.id: r.ours for r in rows}
+    assert ours["yt.coupling.worst"] == -41.5 and "yt.coupling.worst" not in missing
+    rows, missing = build_table({"yt.km": 2.3}, {}, tmp_path)
+    assert "yt.coupling.worst" in missing, "nothing to derive it from"
+
+
 def test_table_from_the_newest_full_runs(tmp_path):
     import json
 

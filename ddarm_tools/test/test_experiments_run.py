@@ -56,3 +56,19 @@ def test_coupling_short_form_decoupled_below_30_db_and_unbalanced_worse(env, tmp
     u = unbalanced.metrics["analyses"]["coupling"]["passive"]["joint1"]["ratio_db"]
     assert d < -30.0 and u > d + 10.0, (d, u)
     assert json.loads((decoupled.run_dir / "metrics.json").read_text())["rows"]
+
+
+def test_torque_step_short_form(env, tmp_path):
+    """The torque loop end to end (fixture-locked joint 2, the estimator in the loop, the demand
+    stamped by the commander): the estimate reaches the 40 Nm step and settles. Overshoot < 50 %:
+    with every KCL-residual sample taken as a fault the estimate froze through the bridges' rail
+    transient and the step overshot by 113 %; the PI design gives about 16 %."""
+    result = run_experiment(load_experiment("torque_step"), tmp_path, short=True, env=env)
+    step = result.metrics["analyses"]["step"]
+    # 2 % of the change: the settling band, and the estimate's calibration error is < 1 % here
+    assert abs(step["final_value"] - step["initial_value"] - 40.0) < 0.02 * 40.0
+    assert step["settling_time_s"] is not None and 0.0 < step["delay_time_s"] < 0.02
+    assert step["overshoot_pct"] < 50.0
+    servo_log = (result.run_dir / "logs" / "servo_joint2.log").read_text()
+    assert "holding" not in servo_log and "-> hold" not in servo_log, "the servo stayed in torque mode"
+    assert "not subscribed" not in (result.run_dir / "logs" / "sim.log").read_text()

@@ -192,7 +192,7 @@ def _bode(report: Report, frf: fr.FrequencyResponse, title: str, unit: str, name
         axes[0].semilogx(frf.frequency_hz, 20 * np.log10(np.abs(model)), "--", label="two-pole fit")
         axes[1].semilogx(frf.frequency_hz, np.degrees(np.unwrap(np.angle(model))), "--", label="two-pole fit")
     axes[2].semilogx(frf.frequency_hz, frf.coherence)
-    axes[0].set_ylabel(f"magnitude (dB {unit})")
+    axes[0].set_ylabel(f"magnitude (dB {unit})" if unit else "magnitude (dB)")
     axes[1].set_ylabel("phase (deg)")
     axes[2].set_ylabel("coherence (-)")
     axes[2].set_xlabel("frequency (Hz)")

@@ -26,8 +26,20 @@ def seed_file() -> Path:
     return tools_config_dir() / "seed_values_analysis.yaml"
 
 
+TABLE_7_II_PREFIX = "yt.t72."
+WORST_COUPLING = "yt.coupling.worst"
+
+
+def with_derived_rows(ours: dict[str, float]) -> dict[str, float]:
+    """``ours`` plus the rows computed from measured ones: the worst (largest) Table 7-II coupling
+    of the decoupled arm, whose runs answer the ``yt.t72.*`` rows."""
+    table = [v for k, v in ours.items() if k.startswith(TABLE_7_II_PREFIX)]
+    return {**ours, WORST_COUPLING: max(table)} if table and WORST_COUPLING not in ours else dict(ours)
+
+
 def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path) -> tuple[list[Comparison], list[str]]:
     """Write thesis.csv and thesis.md; returns the comparisons and the seed rows not measured."""
+    ours = with_derived_rows(ours)
     seeds = load_seed_values(seed_file())
     rows = [Comparison(s, ours[s.id], notes.get(s.id, "")) for s in seeds if s.id in ours]
     missing = [s.id for s in seeds if s.id not in ours]
