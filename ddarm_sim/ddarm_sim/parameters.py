@@ -27,7 +27,9 @@ class SimNodeParameters:
     startup_timeout_s: float = declared(60.0, "s", "lockstep: wall time to wait at start for the expected "
                                                    "servos to be discovered", 0.0, 3600.0)
     startup_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. /ddarm/recorder) "
-                                                  "that must be subscribed to every simulator topic before tick 0")
+                                                  "that must be subscribed to every simulator topic and to "
+                                                  "every /ddarm topic published in the graph before tick 0 "
+                                                  "(a recorder of everything)")
     startup_sensor_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. "
                                                          "/ddarm/estimator) that must be subscribed to "
                                                          "/ddarm/joint_states and every phase_currents topic "

@@ -282,7 +282,10 @@ class SimNode(Node):
                 servers |= {(i.node_namespace, i.node_name) for i in infos}
             listeners = {(i.node_namespace, i.node_name)
                          for i in self.get_subscriptions_info_by_topic("/ddarm/joint_states")}
-            absent = [n for n in self.params.startup_listeners if not self._listens_to(n, self._all_topics())]
+            # a recorder must also hear every other node's topic from tick 0 (the servos' commands,
+            # the commander's references, the estimates), not only from its next graph scan
+            absent = [n for n in self.params.startup_listeners
+                      if not self._listens_to(n, self._all_topics() + self._published_graph_topics())]
             absent += [n for n in self.params.startup_sensor_listeners
                        if not self._listens_to(n, [self.pub_joints.topic_name]
                                                + [pub.topic_name for pub in self.pub_currents])]
@@ -299,6 +302,11 @@ class SimNode(Node):
     def _all_topics(self) -> list[str]:
         return [pub.topic_name for pub in (self.pub_clock, self.pub_joints, self.pub_truth, self.pub_drive,
                                            self.pub_status, *self.pub_currents)]
+
+    def _published_graph_topics(self) -> list[str]:
+        """Topics under /ddarm with a publisher somewhere in the graph now."""
+        return [name for name, _ in self.get_topic_names_and_types()
+                if name.startswith("/ddarm/") and self.count_publishers(name) > 0]
 
     def _listens_to(self, node: str, topics: list[str]) -> bool:
         namespace, _, name = node.rpartition("/")

@@ -164,35 +164,59 @@ def test_load_starts_at_the_requested_tick(domain, tmp_path):
     assert not np.array_equal(plain[200:], loaded[200:])
 
 
-def test_lockstep_start_waits_for_the_sensor_listeners(domain, tmp_path):
-    """startup_sensor_listeners: no tick before the named node hears the joint states and every
-    phase-current topic, so it gets tick 0 (the estimator must: a torque servo waits for it)."""
-    sim_log = tmp_path / "sim.log"
-    sim = start(sim_command(duration_s=0.05, startup_sensor_listeners="[/ddarm/late_listener]"), domain.env(), sim_log)
+JOINTS3 = ("joint1", "joint2", "joint3")
+SENSOR_TOPICS = [("/ddarm/joint_states", JointState)] + [(f"/ddarm/{j}/phase_currents", JointState) for j in JOINTS3]
+COMMAND_TOPICS = [(f"/ddarm/{j}/current_command/stamped", JointState) for j in JOINTS3]
+
+
+def _all_sim_topics():
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rosgraph_msgs.msg import Clock
+    return SENSOR_TOPICS + [("/clock", Clock), ("/ddarm/sim/true_joint_states", JointState),
+                            ("/ddarm/sim/drive_status", JointState), ("/ddarm/sim/status", DiagnosticArray)]
+
+
+def _start_waits_for(domain, tmp_path, parameter, first, then):
+    """The sim with ``parameter`` naming /ddarm/listener: no tick while the listener subscribes only
+    ``first``; once it subscribes ``then`` too, the run starts and the listener gets tick 0."""
+    sim = start(sim_command(duration_s=0.05, **{parameter: "[/ddarm/listener]"}), domain.env(), tmp_path / "sim.log")
     responder = start(responder_command(tmp_path / "r.npy", duration_ticks=50), domain.env(), tmp_path / "r.log")
     rclpy.init(domain_id=domain.id)
-    observer, late = Node("observer"), None
+    observer, listener = Node("observer"), Node("listener", namespace="/ddarm")
     try:
-        clocks, stamps = [], []
         from rosgraph_msgs.msg import Clock
+        clocks, stamps = [], []
         observer.create_subscription(Clock, "/clock", clocks.append, QOS)
+        for topic, kind in first:
+            listener.create_subscription(kind, topic, (lambda m: stamps.append(m.header.stamp))
+                                         if topic == "/ddarm/joint_states" else (lambda m: None), QOS)
         end = time.monotonic() + 3.0          # servos (the responder) are up within this; the sim must still wait
         while time.monotonic() < end:
-            rclpy.spin_once(observer, timeout_sec=0.05)
-        assert not clocks, "the simulator ticked before its sensor listener subscribed"
-        late = Node("late_listener", namespace="/ddarm")
-        late.create_subscription(JointState, "/ddarm/joint_states", lambda m: stamps.append(m.header.stamp), QOS)
-        for j in ("joint1", "joint2", "joint3"):
-            late.create_subscription(JointState, f"/ddarm/{j}/phase_currents", lambda m: None, QOS)
+            rclpy.spin_once(observer, timeout_sec=0.02)
+            rclpy.spin_once(listener, timeout_sec=0.02)
+        assert not clocks, f"the simulator ticked before {parameter} were satisfied"
+        for topic, kind in then:
+            listener.create_subscription(kind, topic, lambda m: None, QOS)
         end = time.monotonic() + 60.0
         while sim.poll() is None and time.monotonic() < end:
-            rclpy.spin_once(late, timeout_sec=0.01)
+            rclpy.spin_once(listener, timeout_sec=0.01)
             rclpy.spin_once(observer, timeout_sec=0.0)
         assert stamps and (stamps[0].sec, stamps[0].nanosec) == (0, 0), "the listener got tick 0"
     finally:
-        for n in (observer, late):
-            if n is not None:
-                n.destroy_node()
+        for n in (observer, listener):
+            n.destroy_node()
         rclpy.shutdown()
         stop(sim)
         stop(responder)
+
+
+def test_lockstep_start_waits_for_the_sensor_listeners(domain, tmp_path):
+    """startup_sensor_listeners: no tick before the named node hears the joint states and every
+    phase-current topic, so it gets tick 0 (the estimator must: a torque servo waits for it)."""
+    _start_waits_for(domain, tmp_path, "startup_sensor_listeners", SENSOR_TOPICS[:1], SENSOR_TOPICS[1:])
+
+
+def test_lockstep_start_waits_for_a_recorder_on_the_servo_commands(domain, tmp_path):
+    """startup_listeners: every simulator topic and every /ddarm topic other nodes publish, here
+    the servos' stamped commands (a recorder scanning the graph would otherwise record them late)."""
+    _start_waits_for(domain, tmp_path, "startup_listeners", _all_sim_topics(), COMMAND_TOPICS)
