@@ -4,7 +4,7 @@ import yaml
 
 from ddarm_tools.design.seeds import load_seed_values
 from ddarm_tools.experiments.definition import ExperimentError, list_experiments, load_experiment
-from ddarm_tools.experiments.reproduce import build_table, seed_file
+from ddarm_tools.experiments.reproduce import VARIANT_SUFFIX, build_table, seed_file
 from ddarm_tools.experiments.runner import _lookup
 
 
@@ -15,7 +15,10 @@ def test_every_shipped_experiment_loads_and_names_real_seed_rows():
     for name in names:
         e = load_experiment(name)
         assert e.short_duration_s <= e.duration_s
-        assert set(e.rows) <= seeds, f"{name}: rows not in the seed file: {set(e.rows) - seeds}"
+        # a variant row: the seed row's quantity on another arm, shown beside it (not compared)
+        base = {r.removesuffix(VARIANT_SUFFIX) for r in e.rows}
+        assert base <= seeds, f"{name}: rows not in the seed file: {base - seeds}"
+        assert all(r.endswith(VARIANT_SUFFIX) for r in e.rows) == name.endswith("_unbalanced") or not e.rows
 
 
 def _write(tmp_path, data):
@@ -62,6 +65,13 @@ def test_reproduction_table_verdicts_and_missing_rows(tmp_path):
     assert "a model choice" in text and "Not measured" in text
     header = (tmp_path / "thesis.csv").read_text().splitlines()[0]
     assert header == "quantity,unit,seed_value,ours,error_pct,verdict,source"
+
+
+def test_unbalanced_rows_are_shown_beside_the_decoupled_ones(tmp_path):
+    rows, _ = build_table({"yt.t72.m2base.95.5hz": -205.7, "yt.t72.m2base.95.5hz.unbalanced": -62.0}, {}, tmp_path)
+    assert {r.seed.id for r in rows} == {"yt.t72.m2base.95.5hz", "yt.coupling.worst"}, "a variant is no seed row"
+    text = (tmp_path / "thesis.md").read_text()
+    assert "| coupling motor 2 → base, 95°, 5 Hz | -34 | -205.7 | -62 | +143.7 |" in text
 
 
 def test_worst_coupling_row_is_the_largest_table_7_ii_row(tmp_path):

@@ -15,3 +15,5 @@ servos:
 commander: {profile: sine, start: immediate, amplitude: [0.0, 0.08, 0.0], frequency_hz: 5.0, duration_s: 2.0}
 analyses:
   - {command: coupling, args: [--active, joint2, --passive, joint1, --skip-s, "0.5", --signal, "/ddarm/sim/true_joint_states:position"]}
+rows:
+  yt.t72.m1base.95.5hz.unbalanced: coupling:passive.joint1.fundamental_ratio_db

@@ -19,3 +19,5 @@ servos:
 commander: {profile: sine, start: immediate, amplitude: [0.0, 0.0, 0.1], frequency_hz: 0.5, duration_s: 6.0}
 analyses:
   - {command: coupling, args: [--active, joint3, --passive, joint2, --skip-s, "1.0", --signal, "/ddarm/sim/true_joint_states:position"]}
+rows:
+  yt.t72.m2m1.130.0p5hz.unbalanced: coupling:passive.joint2.fundamental_ratio_db

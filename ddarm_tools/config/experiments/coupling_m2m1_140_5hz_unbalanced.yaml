@@ -19,3 +19,5 @@ servos:
 commander: {profile: sine, start: immediate, amplitude: [0.0, 0.0, 0.08], frequency_hz: 5.0, duration_s: 2.0}
 analyses:
   - {command: coupling, args: [--active, joint3, --passive, joint2, --skip-s, "0.5", --signal, "/ddarm/sim/true_joint_states:position"]}
+rows:
+  yt.t72.m2m1.140.5hz.unbalanced: coupling:passive.joint2.fundamental_ratio_db

@@ -28,12 +28,14 @@ def seed_file() -> Path:
 
 TABLE_7_II_PREFIX = "yt.t72."
 WORST_COUPLING = "yt.coupling.worst"
+VARIANT_SUFFIX = ".unbalanced"
+"""A row id ``<seed id>.unbalanced`` is that quantity measured on ``mit_3dof_unbalanced``."""
 
 
 def with_derived_rows(ours: dict[str, float]) -> dict[str, float]:
     """``ours`` plus the rows computed from measured ones: the worst (largest) Table 7-II coupling
     of the decoupled arm, whose runs answer the ``yt.t72.*`` rows."""
-    table = [v for k, v in ours.items() if k.startswith(TABLE_7_II_PREFIX)]
+    table = [v for k, v in ours.items() if k.startswith(TABLE_7_II_PREFIX) and not k.endswith(VARIANT_SUFFIX)]
     return {**ours, WORST_COUPLING: max(table)} if table and WORST_COUPLING not in ours else dict(ours)
 
 
@@ -48,6 +50,16 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path) ->
     text = ["# Thesis chapter 7: seed vs ours", "",
             f"Seed values: `{seed_file().name}` (thesis section per row). Every value below comes from a "
             "simulated run (`scripts/reproduce_thesis.sh`); nothing is tuned per row.", "", markdown_table(rows)]
+    variants = [r for r in rows if r.seed.id + VARIANT_SUFFIX in ours]
+    if variants:
+        text += ["", "## The same Table 7-II tests on the unbalanced arm (`mit_3dof_unbalanced`)", "",
+                 "The decoupling conditions (6.4)/(6.5) broken on purpose (g6 = 0.08 m, m4 ≠ m5); same runs "
+                 "otherwise. The difference is what a mass-balance error adds.", "",
+                 "| quantity | seed (dB) | decoupled (dB) | unbalanced (dB) | unbalanced − decoupled (dB) |",
+                 "|---|---|---|---|---|"]
+        for r in variants:
+            u = ours[r.seed.id + VARIANT_SUFFIX]
+            text.append(f"| {r.seed.quantity} | {r.seed.seed_value:g} | {r.ours:.4g} | {u:.4g} | {u - r.ours:+.1f} |")
     if missing:
         text += ["", "Not measured by any experiment: " + ", ".join(f"`{m}`" for m in missing)]
     (out_dir / "thesis.md").write_text("\n".join(text) + "\n")
