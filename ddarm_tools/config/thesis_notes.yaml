@@ -36,14 +36,14 @@ yt.coupling.worst: >-
   -59 dB come from what a real arm adds (friction, flexibility, cables, imperfect balance). The
   unbalanced variant shows the coupling that a mass-balance error produces.
 # Table 7-II rows: the same model choice
-yt.t72.m2m1.95.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
-yt.t72.m2m1.95.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
-yt.t72.m2m1.110.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
-yt.t72.m2m1.110.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
-yt.t72.m2m1.130.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
-yt.t72.m2m1.130.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
-yt.t72.m2m1.140.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
-yt.t72.m2m1.140.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 13-30 dB higher.
+yt.t72.m2m1.95.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
+yt.t72.m2m1.95.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
+yt.t72.m2m1.110.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
+yt.t72.m2m1.110.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
+yt.t72.m2m1.130.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
+yt.t72.m2m1.130.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
+yt.t72.m2m1.140.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
+yt.t72.m2m1.140.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
 yt.t72.m2base.95.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
 yt.t72.m2base.95.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
 yt.t72.m2base.110.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
@@ -61,8 +61,8 @@ yt.torque.settling: >-
   Model choice, as for the delay: our PI settles in about 20 ms with 16 % overshoot; the thesis's
   law and loop period are not given.
 yt.torque.bandwidth: >-
-  Model choice, as for the delay: the estimate follows the demand up to 134 Hz (the delivered torque
-  to 129 Hz), set by the 1 ms loop and the 2.2 ms current loop; the thesis's slower digital loop
+  Model choice, as for the delay: the estimate follows the demand up to 135 Hz (the delivered torque
+  to 130 Hz), set by the 1 ms loop and the 2.2 ms current loop; the thesis's slower digital loop
   (period not given) reached about 30 Hz.
 yt.ol.slow: >-
   Inferred, not measured at no load: the simulated motor cannot leave the arm, so the base joint's
