@@ -247,27 +247,24 @@ class ServoNode(Node):
         self._try_answer()
 
     def _on_torque_estimates(self, msg: JointState) -> None:
-        k = stamp_ns(msg.header.stamp)
-        idx = self._index(msg.name)
-        if idx is None or len(msg.effort) != len(msg.name):
-            self.errors.error("torque_estimates", f"ignored /ddarm/torque_estimates stamped {k} ns: needs "
-                                                  f"{self.joint} in name and one effort per name; keeping the "
-                                                  f"last estimate")
-            self._torques[k] = self._latest_torque_nm
-        else:
-            self._torques[k] = float(msg.effort[idx[0]])
-        self._try_answer()
+        self._take_joint_torque(msg, "torque_estimates", "/ddarm/torque_estimates", self._torques,
+                                self._latest_torque_nm)
 
     def _on_torque_references(self, msg: JointState) -> None:
+        self._take_joint_torque(msg, "torque_references", "/ddarm/commander/torque_references", self._demands,
+                                self._torque_demand_nm)
+
+    def _take_joint_torque(self, msg: JointState, kind: str, topic: str, buffer: dict, kept_nm: float) -> None:
+        """This joint's torque (Nm, ``effort``) of a stamped JointState into ``buffer``; a malformed or
+        non-finite one is logged and replaced by ``kept_nm``, so its tick is still answered."""
         k = stamp_ns(msg.header.stamp)
         idx = self._index(msg.name)
         if idx is None or len(msg.effort) != len(msg.name) or not math.isfinite(msg.effort[idx[0]]):
-            self.errors.error("torque_references", f"ignored /ddarm/commander/torque_references stamped {k} ns: "
-                                                   f"needs {self.joint} in name and one finite effort (Nm) per "
-                                                   f"name; keeping {self._torque_demand_nm:g} Nm")
-            self._demands[k] = self._torque_demand_nm
+            self.errors.error(kind, f"ignored {topic} stamped {k} ns: needs {self.joint} in name and one finite "
+                                    f"effort (Nm) per name; keeping {kept_nm:g} Nm")
+            buffer[k] = kept_nm
         else:
-            self._demands[k] = float(msg.effort[idx[0]])
+            buffer[k] = float(msg.effort[idx[0]])
         self._try_answer()
 
     def _on_reference_topic(self, msg: Float64) -> None:
