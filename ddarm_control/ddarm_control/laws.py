@@ -239,16 +239,15 @@ class JointServo:
             self._switch_pending = False
             self._transfer_offset_a = 0.0
             return self._emit(self._gravity_current_a(position), 0.0, False, rejected)
+        clipped = False
         if mode is Mode.OPEN_LOOP:
             # the thesis's analyser drove the amplifier directly: the excitation is passed on as it
             # is, without a bumpless offset that would add its own decay to the identified response
             self._switch_pending = False
             self._transfer_offset_a = 0.0
-            demanded = self._reference.feedforward_nm * self.loop.amps_per_nm
-            command = min(max(demanded, -self.current_limit_a), self.current_limit_a)
-            return self._emit(command, 0.0, command != demanded, rejected)
-        clipped = False
-        if mode is Mode.TORQUE:
+            error = 0.0
+            raw_a = self._reference.feedforward_nm * self.loop.amps_per_nm
+        elif mode is Mode.TORQUE:
             demand = self._reference.feedforward_nm
             error = demand - torque_est
             ti = torque_integral_time_s(self.tau_s)
