@@ -24,7 +24,8 @@ recording=0
 if [ "${DDARM_RECORD:-1}" = 1 ] && [ -x "$root/install/ddarm_tools/lib/ddarm_tools/recorder_node" ]; then
   recording=1
 fi
-sim_args=()
+# and the commander hears tick 0 (servos that follow it wait for its reference of every tick)
+sim_args=(-p "startup_state_listeners:=[/ddarm/commander]")
 # lockstep starts only once the recorder listens to every simulator topic (no tick lost)
 [ $recording = 1 ] && sim_args+=(-p "startup_listeners:=[/ddarm/recorder]")
 estimating=0

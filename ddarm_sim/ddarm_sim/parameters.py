@@ -35,6 +35,11 @@ class SimNodeParameters:
                                                          "/ddarm/joint_states and every phase_currents topic "
                                                          "before tick 0 (a torque servo waits for the "
                                                          "estimate of each tick)")
+    startup_state_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. "
+                                                        "/ddarm/commander) that must be subscribed to /clock "
+                                                        "and /ddarm/joint_states before tick 0 (servos that "
+                                                        "follow the commander wait for its reference of each "
+                                                        "tick)")
     expected_joints: tuple[str, ...] = declared(JOINTS, "", "joints whose stamped commands lockstep waits for",
                                                 choices=JOINTS)
     passive_joints: tuple[str, ...] = declared((), "", "joints not servoed: bridge open, brake released",

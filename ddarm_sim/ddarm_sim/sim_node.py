@@ -289,6 +289,8 @@ class SimNode(Node):
             absent += [n for n in self.params.startup_sensor_listeners
                        if not self._listens_to(n, [self.pub_joints.topic_name]
                                                + [pub.topic_name for pub in self.pub_currents])]
+            absent += [n for n in self.params.startup_state_listeners
+                       if not self._listens_to(n, [self.pub_clock.topic_name, self.pub_joints.topic_name])]
             if (not missing and not absent and servers <= listeners
                     and self.pub_joints.get_subscription_count() >= len(servers)):
                 return

@@ -187,16 +187,19 @@ def _start_waits_for(domain, tmp_path, parameter, first, then):
         from rosgraph_msgs.msg import Clock
         clocks, stamps = [], []
         observer.create_subscription(Clock, "/clock", clocks.append, QOS)
-        for topic, kind in first:
+
+        def subscribe(topic, kind):
             listener.create_subscription(kind, topic, (lambda m: stamps.append(m.header.stamp))
                                          if topic == "/ddarm/joint_states" else (lambda m: None), QOS)
+        for topic, kind in first:
+            subscribe(topic, kind)
         end = time.monotonic() + 3.0          # servos (the responder) are up within this; the sim must still wait
         while time.monotonic() < end:
             rclpy.spin_once(observer, timeout_sec=0.02)
             rclpy.spin_once(listener, timeout_sec=0.02)
         assert not clocks, f"the simulator ticked before {parameter} were satisfied"
         for topic, kind in then:
-            listener.create_subscription(kind, topic, lambda m: None, QOS)
+            subscribe(topic, kind)
         end = time.monotonic() + 60.0
         while sim.poll() is None and time.monotonic() < end:
             rclpy.spin_once(listener, timeout_sec=0.01)
@@ -214,6 +217,14 @@ def test_lockstep_start_waits_for_the_sensor_listeners(domain, tmp_path):
     """startup_sensor_listeners: no tick before the named node hears the joint states and every
     phase-current topic, so it gets tick 0 (the estimator must: a torque servo waits for it)."""
     _start_waits_for(domain, tmp_path, "startup_sensor_listeners", SENSOR_TOPICS[:1], SENSOR_TOPICS[1:])
+
+
+def test_lockstep_start_waits_for_the_state_listeners(domain, tmp_path):
+    """startup_state_listeners: no tick before the named node hears /clock and the joint states, so
+    it gets tick 0 (the commander must: servos that follow it wait for its reference of each tick;
+    a commander that missed tick 0 once left a torque servo waiting until the simulator gave up)."""
+    from rosgraph_msgs.msg import Clock
+    _start_waits_for(domain, tmp_path, "startup_state_listeners", [("/clock", Clock)], SENSOR_TOPICS[:1])
 
 
 def test_lockstep_start_waits_for_a_recorder_on_the_servo_commands(domain, tmp_path):

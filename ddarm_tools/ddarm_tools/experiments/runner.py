@@ -19,6 +19,7 @@ from .graph import Graph
 
 RECORDER = "/ddarm/recorder"
 ESTIMATOR = "/ddarm/estimator"
+COMMANDER = "/ddarm/commander"
 
 
 @dataclass(frozen=True)
@@ -67,10 +68,15 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     if experiment.estimator is not None:
         others.append(graph.add("estimator", "ddarm_torque_estimator", "estimator_node",
                                 {"use_sim_time": True, **experiment.estimator}))
-    # the estimator must hear tick 0: a torque servo waits for each tick's estimate
-    sensor_listeners = {"startup_sensor_listeners": [ESTIMATOR]} if experiment.estimator is not None else {}
+    # the estimator and the commander must hear tick 0: servos wait for each tick's estimate and
+    # reference, and the simulator stops waiting for a joint after lockstep_timeout_s
+    listeners = {"startup_listeners": [RECORDER]}
+    if experiment.estimator is not None:
+        listeners["startup_sensor_listeners"] = [ESTIMATOR]
+    if experiment.commander is not None:
+        listeners["startup_state_listeners"] = [COMMANDER]
     sim_params = {"expected_joints": [j for j in JOINTS if j in experiment.servos],
-                  "startup_listeners": [RECORDER], **sensor_listeners, **experiment.sim, "duration_s": duration}
+                  **listeners, **experiment.sim, "duration_s": duration}
     sim = graph.add("sim", "ddarm_sim", "sim_node", sim_params)
     started = time.monotonic()
     try:
