@@ -66,3 +66,32 @@ def test_declared_parameters_table_and_checks():
     table = parameter_table_markdown(Example)
     assert "| `offsets` | float[] | [0, 0] | rad | [-1, 1] × 2 | two offsets |" in table
     assert "(read-only after start-up)" in table
+
+
+def _installed_tools() -> list[Path]:
+    """Every installed command-line tool (not the nodes, whose --help would start a node)."""
+    return sorted(p for p in ROOT.glob("install/ddarm_*/lib/ddarm_*/*") if not p.name.endswith("_node"))
+
+
+def _help(command: list[str]):
+    import subprocess
+    return subprocess.run(command + ["--help"], capture_output=True, text=True, timeout=120)
+
+
+def test_every_tool_and_subcommand_answers_help():
+    """``--help`` of each tool and of each of its subcommands prints usage and exits 0: argparse
+    %-formats help strings, so one unescaped "50 %" once made ``ddarm-analyze --help`` crash."""
+    tools = _installed_tools()
+    assert len(tools) >= 6, tools
+    failures = []
+    for tool in tools:
+        done = _help([str(tool)])
+        if done.returncode != 0 or "usage:" not in done.stdout:
+            failures.append((tool.name, done.stderr[-300:]))
+            continue
+        choices = re.search(r"^usage: \S+ .*?\{([\w,-]+)\}", done.stdout, re.S | re.M)
+        for sub in choices.group(1).split(",") if choices else ():
+            done = _help([str(tool), sub])
+            if done.returncode != 0 or "usage:" not in done.stdout:
+                failures.append((f"{tool.name} {sub}", done.stderr[-300:]))
+    assert not failures, failures

@@ -38,7 +38,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     def command(name: str, help_text: str, arm: bool = False):
-        p = sub.add_parser(name, help=help_text)
+        p = sub.add_parser(name, help=help_text.replace("%", "%%"))   # argparse %-formats help
         p.add_argument("--bag", type=Path, required=True, help="rosbag2 directory or .mcap file")
         p.add_argument("--out", type=Path, default=Path("runs") / "analysis" / name, help="output directory")
         p.add_argument("--joint", default="joint1", help="joint analysed (default joint1)")
