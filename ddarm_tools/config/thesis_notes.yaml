@@ -29,7 +29,8 @@ yt.ripple.raw: >-
   on the 25 cm motor) plus the sensor chain; the thesis's motor had about ±10 %.
 yt.ripple.corrected: >-
   Beats the thesis as intended: the calibration fits the same harmonic orders the simulated motor
-  has, so what is left is noise and quantisation (target was <= ±2 %).
+  has, so what is left is noise and quantisation (target was <= ±2 %). The row is the
+  angle-binned curve (0.5° bins, which average the noise); single samples stay within ±0.89 %.
 yt.coupling.worst: >-
   Model choice: the simulated linkage is rigid, frictionless and exactly balanced, so the decoupled
   arm's H is diagonal to rounding and the passive axis does not move at all. The thesis's -31 to

@@ -175,6 +175,15 @@ def test_cli_torque_ripple(demo_bag, tmp_path):
     assert m["full_revolution"] is True
 
 
+def test_cli_torque_ripple_skips_the_start(demo_bag, tmp_path, capsys):
+    """--skip-s drops the start (a servo taking up its load): half the run is half a revolution."""
+    m = analyze(tmp_path, "torque-ripple", "--bag", str(demo_bag), "--joint", "joint3", "--skip-s", str(DURATION / 2))
+    assert m["full_revolution"] is False
+    assert main(["torque-ripple", "--bag", str(demo_bag), "--out", str(tmp_path / "x"), "--joint", "joint3",
+                 "--skip-s", str(2 * DURATION)]) == 2
+    assert "fewer than 5 samples" in capsys.readouterr().err
+
+
 def test_cli_stiffness(demo_bag, tmp_path):
     force = np.array(P.tip_force_n)
     m = analyze(tmp_path, "stiffness", "--bag", str(demo_bag), "--force", ",".join(map(str, force)),

@@ -101,7 +101,9 @@ def test_table_from_the_newest_full_runs(tmp_path):
     (other / "metrics.json").write_text(json.dumps({"experiment": "torque_ripple", "short": False,
                                                     "rows": {"yt.ripple.raw": 7.0}}))
     rows, absent = latest_rows(tmp_path, ["step_pv", "base_slew"])
-    assert rows == {"yt.step.delay.pv": 20.0, "yt.ripple.raw": 7.0} and absent == ["base_slew"]
+    assert rows == {"yt.step.delay.pv": 20.0} and absent == ["base_slew"]      # not torque_ripple: not named
+    rows, _ = latest_rows(tmp_path, ["step_pv", "torque_ripple"])
+    assert rows == {"yt.step.delay.pv": 20.0, "yt.ripple.raw": 7.0}
 
 
 def test_reproduce_thesis_through_the_dispatcher(tmp_path, capsys):

@@ -18,12 +18,9 @@ CLI: ``ros2 run ddarm_torque_estimator sim_acceptance --calibration FILE [--posi
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from dataclasses import dataclass, replace
-from datetime import datetime, timezone
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -202,21 +199,6 @@ def fig77_asymmetry(calibration: Calibration, joint: str, *, seed: int = 2, posi
     return rows
 
 
-def write_rows(directions: tuple[Fig78Direction, ...], out_root: Path, positions: int) -> Path:
-    """The fig. 7-8 result as an experiment run (worst direction), for the reproduction table."""
-    stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-    run = out_root / f"torque_ripple-{stamp}"
-    run.mkdir(parents=True)
-    rows = {"yt.ripple.raw": max(d.uncorrected_pct for d in directions),
-            "yt.ripple.corrected": max(d.corrected_pct for d in directions)}
-    metrics = {"experiment": "torque_ripple", "short": False, "positions": positions, "rows": rows,
-               "directions": {d.direction: {"torque_nm": d.torque_nm, "uncorrected_pct": d.uncorrected_pct,
-                                            "corrected_pct": d.corrected_pct, "truth_pct": d.truth_pct}
-                              for d in directions}}
-    (run / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    return run
-
-
 def main(argv: list[str] | None = None) -> int:
     from ddarm_sim.simulation import SimConfig
 
@@ -227,9 +209,6 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--asymmetry-joint", default="joint2")
     p.add_argument("--phase-sequence", default=SimConfig.phase_sequence, choices=("reversed", "forward"))
     p.add_argument("--commutation-offsets", type=float, nargs="+", default=None, metavar="RAD")
-    p.add_argument("--out", type=Path, default=None,
-                   help="also write runs-style DIR/torque_ripple-<time>/metrics.json with the thesis rows "
-                        "(joint 2: the 25 cm motor with App. B's 9 pole pairs)")
     a = p.parse_args(argv)
     try:
         cals = load_calibrations(a.calibration)
@@ -242,8 +221,6 @@ def main(argv: list[str] | None = None) -> int:
     for joint, rows in result.items():
         for row in rows:
             print(row.line(joint))
-    if a.out is not None and "joint2" in result:
-        write_rows(result["joint2"], a.out, a.positions)
     if a.asymmetry_joint in cals:
         for row in fig77_asymmetry(cals[a.asymmetry_joint], a.asymmetry_joint, sim=sim):
             print(row.line())

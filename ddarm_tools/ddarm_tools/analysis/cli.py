@@ -86,6 +86,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--truth", default=f"{bagio.TRUE_JOINT_STATES}:effort", help="TOPIC:FIELD")
     p.add_argument("--angle", default=f"{bagio.JOINT_STATES}:position", help="TOPIC:FIELD of the rotor angle")
     p.add_argument("--bins-per-rev", type=int, default=720, help="angle bins per revolution")
+    p.add_argument("--skip-s", type=float, default=0.0,
+                   help="drop this much of the start (s), e.g. the servo taking up the load")
 
     p = command("tip-profile", "tip velocity and acceleration through the arm's kinematics (fig. 7-6)", arm=True)
     p.add_argument("--positions", default=bagio.JOINT_STATES, help="JointState topic of the joint angles")
@@ -138,7 +140,8 @@ def run(args: argparse.Namespace) -> Path:
         cm.run_coupling(ctx, report, args.active, args.passive, cm.Signal.parse(args.signal, args.active),
                         args.frequency, args.skip_s)
     elif c == "torque-ripple":
-        cm.run_torque_ripple(ctx, report, arm, sig(args.estimate), sig(args.truth), sig(args.angle), args.bins_per_rev)
+        cm.run_torque_ripple(ctx, report, arm, sig(args.estimate), sig(args.truth), sig(args.angle), args.bins_per_rev,
+                             args.skip_s)
     elif c == "tip-profile":
         cm.run_tip_profile(ctx, report, arm, args.positions, args.smooth_s, args.start, args.end)
     elif c == "stiffness":

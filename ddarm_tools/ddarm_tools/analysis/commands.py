@@ -315,7 +315,7 @@ def run_coupling(ctx: Context, report: Report, active: str, passive: list[str], 
 
 # ---------------------------------------------------------------------------- torque ripple
 def run_torque_ripple(ctx: Context, report: Report, arm, estimate: Signal, truth: Signal, angle: Signal,
-                      bins_per_rev: int) -> rp.RippleResult:
+                      bins_per_rev: int, skip_s: float = 0.0) -> rp.RippleResult:
     motor, _ = _motor(arm, ctx.joint)
     data = ctx.read([estimate.topic, truth.topic, angle.topic])
     t, est = ctx.samples(data, estimate)
@@ -324,6 +324,8 @@ def run_torque_ripple(ctx: Context, report: Report, arm, estimate: Signal, truth
     orders = (motor.poles, motor.stator_slots)
     span = overlap(t, tt, ta)
     t, est = t[span], est[span]
+    keep = _window(t, t[0] + skip_s, None)
+    t, est = t[keep], est[keep]
     result = rp.torque_ripple(hold(ta, theta, t), est, hold(tt, tau, t), orders, bins_per_rev)
     report.metrics.update(_metrics(result), joint=ctx.joint, estimate=str(estimate), truth=str(truth),
                           harmonics_pct={str(k): v for k, v in result.harmonics_pct.items()})

@@ -77,13 +77,13 @@ def load_notes() -> dict[str, str]:
 
 
 def latest_rows(out_root: Path, names: list[str]) -> tuple[dict[str, float], list[str]]:
-    """Rows of the newest full-length run of every experiment under ``out_root`` (no re-run):
-    the named ones and any other run found (e.g. the estimator's torque_ripple). Returns them and
-    the named experiments that have no such run."""
+    """Rows of the newest full-length run under ``out_root`` of each named experiment (no re-run;
+    runs of other or since-deleted experiments are left out). Returns them and the named
+    experiments that have no such run."""
     newest: dict[str, Path] = {}
     for path in sorted(out_root.glob("*-[0-9]*/metrics.json")):
         data = json.loads(path.read_text())
-        if not data.get("short") and "experiment" in data:
+        if not data.get("short") and data.get("experiment") in names:
             newest[data["experiment"]] = path        # sorted by time stamp: the last one wins
     rows: dict[str, float] = {}
     for name, path in sorted(newest.items()):
