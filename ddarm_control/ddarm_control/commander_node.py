@@ -31,12 +31,12 @@ from ddarm_description.parameters import declared
 from ddarm_description.ros_parameters import declare, on_change
 
 from .profiles import (CHIRP_SWEEPS, ChirpProfile, DelayedStep, FilePlayback, MinimumJerkMove, Profile,
-                       ProfileError, SineProfile, StepProfile, TrapezoidalMove, cartesian_move,
+                       ProfileError, SineProfile, StaircaseProfile, StepProfile, TrapezoidalMove, cartesian_move,
                        load_reference_csv)
 from .ros_common import LATCHED_QOS, QOS, ThrottledErrors, run, stamp_ns, to_stamp
 
 PROFILES = ("hold", "step", "sine", "chirp", "trapezoidal", "minimum_jerk", "file", "cartesian")
-TORQUE_PROFILES = ("none", "step", "sine", "chirp")
+TORQUE_PROFILES = ("none", "step", "sine", "chirp", "staircase")
 MAX_TORQUE_NM = 1000.0
 NO_FILE = "none"
 READY_POLL_S = 0.05
@@ -58,7 +58,8 @@ class CommanderParameters:
     frequency_hz: float = declared(1.0, "Hz", "sine frequency", 0.0, 500.0, minimum_open=True)
     f0_hz: float = declared(0.5, "Hz", "chirp start frequency", 0.0, 500.0, minimum_open=True)
     f1_hz: float = declared(20.0, "Hz", "chirp end frequency", 0.0, 500.0, minimum_open=True)
-    duration_s: float = declared(5.0, "s", "sine and chirp duration", 0.0, 1.0e5, minimum_open=True)
+    duration_s: float = declared(5.0, "s", "sine and chirp duration (position and torque), and torque "
+                                           "staircase duration", 0.0, 1.0e5, minimum_open=True)
     chirp_sweep: str = declared("linear", "", "how the chirps (position and torque) sweep f0 → f1: linear in "
                                               "time, or logarithmic (equal time per decade)", choices=CHIRP_SWEEPS)
     move_duration_s: float = declared(0.0, "s", "minimum-jerk: shortest duration (0: as fast as the limits "
@@ -89,6 +90,10 @@ class CommanderParameters:
                                                    MAX_TORQUE_NM, length=3)
     torque_step_delay_s: float = declared(0.2, "s", "torque step: time from the profile's start to the step "
                                                     "(the record before it gives the initial value)", 0.0, 1.0e5)
+    torque_levels: int = declared(5, "", "torque staircase: levels per direction (0, 1/L ... 1, 0, -1/L "
+                                         "... -1 of torque_amplitude above torque_offset)", 1, 1000)
+    torque_hold_s: float = declared(0.025, "s", "torque staircase: time each level is held", 0.0, 1.0e4,
+                                    minimum_open=True)
 
     def validate(self) -> str | None:
         if self.target and len(self.target) != 3:
@@ -138,6 +143,8 @@ def build_torque_profile(p: CommanderParameters) -> Profile | None:
         return DelayedStep(offset, offset + amplitude, p.torque_step_delay_s)
     if p.torque_profile == "sine":
         return SineProfile(offset, amplitude, p.frequency_hz, p.duration_s)
+    if p.torque_profile == "staircase":
+        return StaircaseProfile(offset, amplitude, p.torque_levels, p.torque_hold_s, p.duration_s)
     return ChirpProfile(offset, amplitude, p.f0_hz, p.f1_hz, p.duration_s, p.chirp_sweep)
 
 

@@ -106,6 +106,30 @@ class DelayedStep(Profile):
         return Sample((self.final if t >= self.duration_s else self.initial).copy(), z, z.copy())
 
 
+class StaircaseProfile(Profile):
+    """Calibration holds: ``offset + amplitude · v`` with v running through 0, 1/L, 2/L, ... 1,
+    then 0, −1/L, ... −1 (L = ``levels``: zero, then ascending in each direction, as a rig loads its
+    fixture), each value held ``hold_s``; the cycle repeats for ``duration_s``, then ``offset``."""
+
+    def __init__(self, offset, amplitude, levels: int, hold_s: float, duration_s: float):
+        self.offset = _vector("offset", offset)
+        self.amplitude = _vector("amplitude", amplitude, self.offset.size)
+        if not (isinstance(levels, int) and levels >= 1):
+            raise ProfileError(f"levels must be an integer >= 1, got {levels!r}")
+        self.hold_s = _positive("hold_s", hold_s)
+        self.duration_s = _positive("duration_s", duration_s)
+        ascending = np.arange(levels + 1) / levels
+        self.values = np.concatenate([ascending, -ascending])
+
+    def sample(self, t: float) -> Sample:
+        z = np.zeros_like(self.offset)
+        if t < 0.0 or t >= self.duration_s:
+            return Sample(self.offset.copy(), z, z.copy())
+        # the 1e-9 keeps a tick stamped exactly on a hold boundary in the new hold
+        k = int(math.floor(t / self.hold_s + 1e-9)) % self.values.size
+        return Sample(self.offset + self.amplitude * self.values[k], z, z.copy())
+
+
 CHIRP_SWEEPS = ("linear", "logarithmic")
 
 

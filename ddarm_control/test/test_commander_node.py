@@ -191,3 +191,21 @@ def test_torque_demands_are_stamped_per_tick_and_follow_their_profiles(graph, co
                  and np.allclose(torque[(k + 5) * 1_000_000], chirp.sample(5 * TICK).position, atol=1e-12))
     for k in range(start, ks[-1] + 1):
         np.testing.assert_allclose(torque[k * 1_000_000], chirp.sample((k - start) * TICK).position, atol=1e-12)
+
+    # the calibration staircase: zero, then ascending holds in each direction
+    from ddarm_control.profiles import StaircaseProfile
+    for name, value in (("torque_levels", 0), ("torque_hold_s", 0.0)):
+        ok, reason = graph.set_parameter(NODE, name, value)
+        assert not ok and name in reason, (name, reason)
+    for name, value in (("torque_levels", 2), ("torque_hold_s", 0.005), ("duration_s", 0.06),
+                        ("torque_profile", "staircase")):
+        assert graph.set_parameter(NODE, name, value) == (True, "")
+    torque.clear()
+    sim.step(80)
+    stairs = StaircaseProfile([0.0, -5.0, 0.0], [0.0, 40.0, 0.0], 2, 0.005, 0.06)
+    ks = sorted(k // 1_000_000 for k in torque)
+    start = next(k for k in ks if all(np.array_equal(torque[(k + i) * 1_000_000], stairs.sample(i * TICK).position)
+                                      for i in range(0, 30, 5)))
+    for k in range(start, ks[-1] + 1):
+        np.testing.assert_array_equal(torque[k * 1_000_000], stairs.sample((k - start) * TICK).position)
+    assert {float(torque[k * 1_000_000][1]) for k in range(start, start + 30)} == {-5.0, 15.0, 35.0, -25.0, -45.0}

@@ -5,7 +5,7 @@ import pytest
 
 from ddarm_description import UnreachableError, load_arm
 from ddarm_control.profiles import (ChirpProfile, DelayedStep, FilePlayback, MinimumJerkMove, ProfileError,
-                                    SineProfile, StepProfile, TrapezoidalMove, cartesian_move,
+                                    SineProfile, StaircaseProfile, StepProfile, TrapezoidalMove, cartesian_move,
                                     cartesian_target, parse_reference_csv)
 
 ARM = load_arm("mit_3dof")
@@ -70,6 +70,17 @@ def test_delayed_step_holds_then_jumps():
             DelayedStep([0.0], [1.0], bad)
     with pytest.raises(ProfileError, match="final"):
         DelayedStep([0.0], [1.0, 2.0], 0.1)
+
+
+def test_staircase_zero_then_ascending_holds_each_way_then_offset():
+    p = StaircaseProfile([1.0], [10.0], 2, 0.01, 0.1)
+    values = [float(p.sample(k * 1e-3).position[0]) for k in range(100)]
+    cycle = [1.0] * 10 + [6.0] * 10 + [11.0] * 10 + [1.0] * 10 + [-4.0] * 10 + [-9.0] * 10
+    assert values == (cycle + cycle)[:100]          # 60 ms cycle, repeated, each hold 10 ticks exactly
+    assert p.sample(0.1).position[0] == 1.0 and p.done(0.1) and not p.sample(0.05).velocity.any()
+    for args, word in (((0, 0.01, 1.0), "levels"), ((2, 0.0, 1.0), "hold_s"), ((2, 0.01, float("inf")), "duration_s")):
+        with pytest.raises(ProfileError, match=word):
+            StaircaseProfile([0.0], [1.0], *args)
 
 
 @pytest.mark.parametrize("goal", [[1.0, 2.5, -1.0], [0.01, 1.001, -0.2]])

@@ -192,11 +192,14 @@ class Mechanism:
         return worst
 
     # ------------------------------------------------------------------ inputs
-    def set_locked(self, joint: int, locked: bool) -> None:
-        """Calibration fixture: hold a joint at zero speed with up to ``fixture_max_torque_nm``."""
+    def set_locked(self, joint: int, locked: bool, velocity_rad_s: float = 0.0) -> None:
+        """Calibration fixture: hold a joint at ``velocity_rad_s`` (0: still; otherwise it turns the
+        shaft like a dynamometer) with up to ``fixture_max_torque_nm``."""
+        if not math.isfinite(velocity_rad_s):
+            raise ValueError(f"fixture velocity must be finite, got {velocity_rad_s}")
         self._locked[joint] = locked
         pybullet.setJointMotorControl2(self.body, self.actuated[joint], pybullet.VELOCITY_CONTROL,
-                                       targetVelocity=0.0,
+                                       targetVelocity=float(velocity_rad_s) if locked else 0.0,
                                        force=self.config.fixture_max_torque_nm if locked else 0.0,
                                        physicsClientId=self.client)
 

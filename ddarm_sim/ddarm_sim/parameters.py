@@ -45,6 +45,10 @@ class SimNodeParameters:
     passive_joints: tuple[str, ...] = declared((), "", "joints not servoed: bridge open, brake released",
                                                choices=JOINTS)
     locked_joints: tuple[str, ...] = declared((), "", "joints held by the calibration fixture", choices=JOINTS)
+    fixture_velocity_deg_s: tuple[float, ...] = declared((0.0, 0.0, 0.0), "deg/s", "speed at which the "
+                                                         "fixture turns each locked joint (a dynamometer: "
+                                                         "the calibration sweeps rotor angles; 0: held "
+                                                         "still)", -90.0, 90.0, length=3)
     payload_kg: float = declared(0.0, "kg", "point payload at the tip", 0.0, 100.0, read_only=True)
     initial_positions_deg: tuple[float, ...] = declared((), "deg", "initial joint angles (empty: mid-range)",
                                                         -360.0, 360.0, read_only=True)

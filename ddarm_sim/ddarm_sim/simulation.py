@@ -201,10 +201,14 @@ class Simulation:
             raise ValueError(f"tip force must be 3 finite values, got {force_n}")
         self._tip_force = None if not np.any(force) else force
 
-    def set_locked(self, locked) -> None:
-        """Calibration fixture on each flagged joint."""
+    def set_locked(self, locked, velocity_rad_s=None) -> None:
+        """Calibration fixture on each flagged joint, turning it at ``velocity_rad_s`` (rad/s per
+        joint; default still)."""
+        velocity = np.zeros(self.arm.n) if velocity_rad_s is None else np.asarray(velocity_rad_s, float)
+        if velocity.shape != (self.arm.n,) or not np.all(np.isfinite(velocity)):
+            raise ValueError(f"fixture velocity: expected {self.arm.n} finite values, got {velocity_rad_s}")
         for j, flag in enumerate(self._mask(locked, "locked")):
-            self.mechanism.set_locked(j, bool(flag))
+            self.mechanism.set_locked(j, bool(flag), float(velocity[j]))
 
     def set_winding_temperature_c(self, temperature_c) -> None:
         """Fault injection: put the windings at a temperature (°C)."""

@@ -1,4 +1,6 @@
 """The PyBullet linkage against the arm model (ddarm_description)."""
+import math
+
 import numpy as np
 import pytest
 
@@ -107,6 +109,24 @@ def test_fixture_lock_holds_and_reports_reaction(arm, mechanism):
     for _ in range(50):
         _, qd = mechanism.step([0.0, 150.0, 0.0])
     assert qd[1] > 0.1
+
+
+def test_turning_fixture_drives_the_joint_at_its_speed_whatever_the_motor_torque(arm, mechanism):
+    """A dynamometer: the locked joint turns at the fixture's speed against ±150 Nm of motor torque
+    (1e-4 rad/s: the fixture's velocity motor, 1.2 kNm, leaves a solver residual far below that),
+    and the fixture reacts the motor torque and gravity as when still."""
+    mechanism.reset(np.radians([0, 60, -10]))
+    speed = math.radians(5.0)
+    mechanism.set_locked(1, True, speed)
+    q0 = mechanism.state()[0][1]
+    for sign in (1.0, -1.0):
+        for _ in range(2500):                    # 0.5 s
+            q, qd = mechanism.step([0.0, sign * 150.0, 0.0])
+        assert qd[1] == pytest.approx(speed, abs=1e-4)
+        assert mechanism.fixture_torques()[1] == pytest.approx(-(sign * 150.0 - arm.gravity_torque(q)[1]), rel=2e-3)
+    assert q[1] - q0 == pytest.approx(speed * 1.0, abs=2e-4)
+    with pytest.raises(ValueError, match="finite"):
+        mechanism.set_locked(1, True, float("nan"))
 
 
 def test_tip_force_moves_the_tip(arm, mechanism):

@@ -54,6 +54,17 @@ def test_lockstep_runs_every_tick_and_is_deterministic_under_load(domain, tmp_pa
     assert np.all(np.abs(moved) > 0.5)                                    # the commands did act
 
 
+def test_turning_fixture_parameter(domain, tmp_path):
+    """fixture_velocity_deg_s turns a locked joint at that speed whatever the servo commands (the
+    responder's), while the free joints move: 5 deg/s over 299 ticks, to 0.03 deg (a few ticks of
+    the fixture's spin-up at 0.005 deg each, and the 16-bit resolver's 0.0055 deg count)."""
+    q, _ = _lockstep_run(domain, tmp_path, "turning", ticks=300, locked_joints="[joint2]",
+                         fixture_velocity_deg_s="[0.0,5.0,0.0]")
+    moved = np.degrees(q[-1, 1:4] - q[0, 1:4])
+    assert moved[1] == pytest.approx(5.0 * 0.299, abs=0.03)
+    assert abs(moved[0]) > 0.5
+
+
 def test_other_seed_gives_other_noise(domain, tmp_path):
     a, _ = _lockstep_run(domain, tmp_path, "seed0", ticks=100)
     b, _ = _lockstep_run(domain, tmp_path, "seed1", ticks=100, seed=1)

@@ -16,6 +16,8 @@ rows:
   - {id: yt.ol.fast, quantity: "open-loop fast pole (no load)", unit: Hz, seed_value: 68, resolution: 1, source: "YT §7.3.1", tolerance_pct: 20}
   - {id: yt.ol.dc, quantity: "open-loop DC gain, tach V per command V", unit: dB, seed_value: 35, resolution: 1, source: "YT §7.3.1 (units unstated, REFERENCE §3B-12)", tolerance_pct: 20}
   - {id: yt.coupling.worst, quantity: "coupling, worst of Table 7-II", unit: dB, seed_value: -31, resolution: 1, source: "YT §7.4, Table 7-II", tolerance_pct: 20}
+  - {id: yt.cal.cw, quantity: "estimator linear calibration, CW (App. B sum per torque)", unit: V/Nm, seed_value: 0.223, resolution: 0.001, source: "YT §7.5.1, fig. 7-7", tolerance_pct: 20}
+  - {id: yt.cal.ccw, quantity: "estimator linear calibration, CCW (App. B sum per torque)", unit: V/Nm, seed_value: 0.260, resolution: 0.001, source: "YT §7.5.1, fig. 7-7", tolerance_pct: 20}
   - {id: yt.ripple.raw, quantity: "torque-estimate ripple, uncorrected (± of mean)", unit: "%", seed_value: 10, resolution: 1, source: "YT §7.5.1, fig. 7-8", tolerance_pct: 20}
   - {id: yt.ripple.corrected, quantity: "torque-estimate ripple, pole/slot corrected (± of mean)", unit: "%", seed_value: 6, resolution: 1, source: "YT §7.5.1, fig. 7-8", tolerance_pct: 20}
   - {id: yt.tip.accel, quantity: "base slew peak tip acceleration (0.75 m reach)", unit: m/s^2, seed_value: 52, resolution: 1, source: "YT §7.3.2, fig. 7-6", tolerance_pct: 20}

@@ -24,6 +24,17 @@ yt.bw.base: >-
   The base's sweep ripples by about ±2 dB below the roll-off (the 0.5 rad chirp reaches the
   current clamp), so the half-power crossing sits between 3.4 Hz (first touch) and 4.2 Hz (the
   sustained fall that ddarm-analyze reports).
+yt.cal.cw: >-
+  Seed inconsistency in the units: the thesis never gives its current sensors' V/A gain (REFERENCE
+  §3B-10); our catalogue's 0.3 V/A gives 1.5 · 0.3 V/A / 7.67 Nm/A = 0.0587 V/Nm for the 25 cm
+  motor, and the thesis's ~0.24 V/Nm would need about 1.2 V/A, with which 30 A would exceed the
+  ±10 V ADC (docs/TORQUE_ESTIMATOR.md §4). The calibration itself (kt per direction) is what the
+  estimator uses, not this slope.
+yt.cal.ccw: >-
+  As the CW row; and CCW/CW is 1.000 in our run against the thesis's 1.166: a commutation
+  misadjustment alone scales both directions alike (cos of the error), so our chain shows the
+  thesis's asymmetry only with isolation offsets left in the currents, which the calibration
+  removes (docs/TORQUE_ESTIMATOR.md §4).
 yt.ripple.raw: >-
   Model choice: the raw ripple is the catalogue's chosen Kt(theta) harmonics (4 % pole + 3 % slot
   on the 25 cm motor) plus the sensor chain; the thesis's motor had about ±10 %.

@@ -33,6 +33,8 @@ def _write(tmp_path, data):
     ({"name": "x", "duration_s": 1, "servos": {"joint9": {}}}, "unknown joint 'joint9'"),
     ({"name": "x", "duration_s": 1, "colour": 1}, "unknown field 'colour'"),
     ({"name": "x", "duration_s": 1, "analyses": [{"args": []}]}, "must be a ddarm-analyze subcommand"),
+    ({"name": "x", "duration_s": 1, "analyses": [{"command": "calibrate", "package": "os"}]},
+     "must name a ddarm package"),
     ({"name": "x", "duration_s": 1, "analyses": [{"command": "step"}], "rows": {"yt.km": "stiffness"}},
      "must name a listed analysis"),
 ])

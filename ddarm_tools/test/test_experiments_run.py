@@ -72,3 +72,25 @@ def test_torque_step_short_form(env, tmp_path):
     servo_log = (result.run_dir / "logs" / "servo_joint2.log").read_text()
     assert "holding" not in servo_log and "-> hold" not in servo_log, "the servo stayed in torque mode"
     assert "not subscribed" not in (result.run_dir / "logs" / "sim.log").read_text()
+
+
+def test_torque_calibration_short_form(env, tmp_path):
+    """The estimator calibrated from a bag of the ROS graph: the fixture turns every joint slowly
+    while the open-loop servos pass the commander's torque staircase (6 s: 30 deg of joints 2 and 3,
+    75 deg of joint 1). `calibrate` recovers the simulated motors: the catalogue's ripple
+    harmonics to 0.1 percentage point (the fixture-grid run recovers them to 0.01), kt the same
+    both ways to 0.1 % (the sim's drives are symmetric), the sim's commutation offset (0) to 1 deg el,
+    and the fitted estimate stays within ±2 % of the delivered torque (our estimator target)."""
+    from ddarm_description import load_arm
+    result = run_experiment(load_experiment("torque_calibration"), tmp_path, short=True, env=env)
+    joints = result.metrics["analyses"]["calibrate"]["joints"]
+    arm = load_arm("mit_3dof")
+    for j in arm.params.joints:
+        m = joints[j.name]
+        for h in arm.catalogue.motor(j.motor).torque_ripple:
+            assert m["ripple_pct"][str(h.per_revolution)] == pytest.approx(100 * h.amplitude, abs=0.1), j.name
+        assert m["kt_positive_nm_per_a"] == pytest.approx(m["kt_negative_nm_per_a"], rel=1e-3)
+        assert abs(m["commutation_offset_deg_el"]) < 1.0 and m["phase_order"] == -1
+        assert m["after_max_error_pct"] < 2.0
+    assert (result.run_dir / "calibrate" / "calibration.yaml").exists()
+    assert set(result.rows) == {"yt.cal.cw", "yt.cal.ccw"}

@@ -134,15 +134,21 @@ def variation_pct_of_mean(torque_nm: np.ndarray) -> float:
     return float(100 * np.max(np.abs(t - mean)) / abs(mean))
 
 
-def direction_sensitivities_v_per_nm(estimator: TorqueEstimator, data: CalibrationData,
-                                     mask: np.ndarray) -> tuple[float, float]:
-    """Fig. 7-7 sensitivities (positive, negative direction): the App. B sum Σ V_p sin(θ_e + φ_p) in
-    volts (offsets removed, flow-corrected, before Kt) regressed on applied torque through the origin."""
-    currents = estimator.currents_a(data.adc_counts[mask])
+def app_b_sum_v(estimator: TorqueEstimator, adc_counts: np.ndarray, rotor_angle_rad: np.ndarray) -> np.ndarray:
+    """The App. B sum Σ V_p sin(θ_e + φ_p) in volts: offsets removed, flow-corrected (if the
+    estimator is), before Kt."""
+    currents = estimator.currents_a(adc_counts)
     if estimator.flow_correction:
         currents = flow_correct(currents)
-    theta_e = estimator.electrical_angle_rad(data.rotor_angle_rad[mask])
-    volts = estimator.sensors.current_sense_v_per_a * np.einsum("np,np->n", currents, torque_weights(theta_e))
+    theta_e = estimator.electrical_angle_rad(rotor_angle_rad)
+    return estimator.sensors.current_sense_v_per_a * np.einsum("np,np->n", currents, torque_weights(theta_e))
+
+
+def direction_sensitivities_v_per_nm(estimator: TorqueEstimator, data: CalibrationData,
+                                     mask: np.ndarray) -> tuple[float, float]:
+    """Fig. 7-7 sensitivities (positive, negative direction): the App. B sum (``app_b_sum_v``)
+    regressed on applied torque through the origin."""
+    volts = app_b_sum_v(estimator, data.adc_counts[mask], data.rotor_angle_rad[mask])
     tau = data.applied_torque_nm[mask]
     out = []
     for sel in (tau > 0, tau < 0):

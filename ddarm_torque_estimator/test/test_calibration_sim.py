@@ -74,6 +74,28 @@ def test_calibrate_prints_before_after_and_fits_every_joint(short_run, capsys):
             assert ripple[h.per_revolution].amplitude == pytest.approx(h.amplitude, abs=2e-3)
 
 
+def test_calibrate_report_as_an_analysis(short_run, tmp_path):
+    """--bag/--out: the YAML, metrics.json, report.md with its plots, and the fig. 7-7 slopes of the
+    calibrated estimator: 1.5 · sense gain / kt per direction (the App. B sum is 1.5 · I · 0.3 V/A
+    for a torque kt · I), equal both ways to 0.5 % (the ripple and ADC noise average out)."""
+    import json
+    _, out = short_run
+    assert calibrate.main(["--bag", str(out / "bag"), "--out", str(tmp_path / "cal")]) == 0
+    metrics = json.loads((tmp_path / "cal" / "metrics.json").read_text())
+    report = (tmp_path / "cal" / "report.md").read_text()
+    assert load_calibrations(tmp_path / "cal" / "calibration.yaml").keys() == {"joint1", "joint2", "joint3"}
+    assert all(f"]({p.name})" in report for p in (tmp_path / "cal").glob("*.png")) and "### Thesis figures" in report
+    arm = load_arm("mit_3dof")
+    sense = arm.catalogue.sensors.current_sense_v_per_a
+    for j in arm.params.joints:
+        m = metrics["joints"][j.name]
+        kt = arm.catalogue.motor(j.motor).kt_nm_per_a
+        for direction in ("cw", "ccw"):
+            assert m["sensitivity_v_per_nm"][direction] == pytest.approx(1.5 * sense / kt, rel=5e-3)
+        assert m["after_max_error_pct"] < CORRECTED_MAX_PCT < m["before_max_error_pct"]
+    assert metrics["thesis"]["yt.cal.cw"]["ours"] == metrics["joints"]["joint2"]["sensitivity_v_per_nm"]["cw"]
+
+
 def test_calibrate_refuses_bad_input(short_run, tmp_path, capsys):
     _, out = short_run
     assert calibrate.main([str(tmp_path / "nothing"), "--output", str(tmp_path / "x.yaml")]) == 2
@@ -84,6 +106,10 @@ def test_calibrate_refuses_bad_input(short_run, tmp_path, capsys):
     assert calibrate.main([str(out / "bag"), "--output", str(tmp_path / "x.yaml"), "--settle-ticks", "500"]) == 2
     assert "settle_ticks=500" in capsys.readouterr().err
     assert not (tmp_path / "x.yaml").exists()
+    for argv in ([str(out / "bag"), "--bag", str(out / "bag"), "--output", str(tmp_path / "x.yaml")],
+                 [str(out / "bag")], ["--out", str(tmp_path / "y")]):
+        assert calibrate.main(argv) == 2
+        assert "give one bag" in capsys.readouterr().err
 
 
 def _check_fig78(result):

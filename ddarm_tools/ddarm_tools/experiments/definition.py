@@ -2,8 +2,8 @@
 
 A definition names the ROS parameters of every node it starts (sim, servos per joint,
 commander, estimator), the simulated duration (and a shorter one for CI), the analyses to run on
-the bag (subcommands of ``ddarm-analyze`` with their arguments) and which metric of which
-analysis answers which row of the thesis seed-value table.
+the bag (subcommands of ``ddarm-analyze``, or another package's bag tool, with their arguments)
+and which metric of which analysis answers which row of the thesis seed-value table.
 """
 from __future__ import annotations
 
@@ -25,9 +25,13 @@ class ExperimentError(ValueError):
 
 @dataclass(frozen=True)
 class Analysis:
-    command: str                      # ddarm-analyze subcommand
+    command: str                      # ddarm-analyze subcommand, or an executable of ``package``
     args: tuple[str, ...] = ()
     label: str = ""                   # output subdirectory (default: the command)
+    package: str = ""
+    """Empty: ``command`` is a ddarm-analyze subcommand. Otherwise an installed executable of that
+    package taking ``--bag BAG --out DIR`` and writing DIR/metrics.json as ddarm-analyze does (e.g.
+    ddarm_torque_estimator's ``calibrate``); it runs as its own process."""
 
     @property
     def name(self) -> str:
@@ -108,7 +112,10 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         args = item.get("args", [])
         if not isinstance(args, list):
             raise ExperimentError(f"{path}: analyses[{i}].args must be a list")
-        analyses.append(Analysis(item["command"], tuple(str(a) for a in args), str(item.get("label", ""))))
+        package = item.get("package", "")
+        if not isinstance(package, str) or (package and not package.startswith("ddarm_")):
+            raise ExperimentError(f"{path}: analyses[{i}].package must name a ddarm package, got {package!r}")
+        analyses.append(Analysis(item["command"], tuple(str(a) for a in args), str(item.get("label", "")), package))
     rows = _mapping(data.get("rows"), f"{path}: rows")
     labels = {a.name for a in analyses}
     for row, metric in rows.items():

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
 import time
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -15,7 +16,7 @@ from pathlib import Path
 from ddarm_tools.analysis import cli as analysis_cli
 
 from .definition import JOINTS, Experiment, ExperimentError, arm_name
-from .graph import Graph
+from .graph import Graph, executable
 
 RECORDER = "/ddarm/recorder"
 ESTIMATOR = "/ddarm/estimator"
@@ -108,9 +109,18 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
         metrics["recorded_messages"] = json.loads(counts.read_text())
     for analysis in experiment.analyses:
         out = run_dir / analysis.name
-        code = analysis_cli.main([analysis.command, "--bag", str(bag), "--out", str(out), *analysis.args])
+        if analysis.package:
+            log = run_dir / "logs" / f"{analysis.name}.log"
+            with open(log, "w") as stream:
+                code = subprocess.run([str(executable(analysis.package, analysis.command)), "--bag", str(bag),
+                                       "--out", str(out), *analysis.args], stdout=stream, stderr=subprocess.STDOUT,
+                                      env=env).returncode
+            where = f"; see {log}"
+        else:
+            code = analysis_cli.main([analysis.command, "--bag", str(bag), "--out", str(out), *analysis.args])
+            where = ""
         if code != 0:
-            raise RuntimeError(f"{experiment.name}: analysis {analysis.name} failed (exit {code})")
+            raise RuntimeError(f"{experiment.name}: analysis {analysis.name} failed (exit {code}){where}")
         metrics["analyses"][analysis.name] = json.loads((out / "metrics.json").read_text())
     rows = {}
     for row, source in experiment.rows.items():
