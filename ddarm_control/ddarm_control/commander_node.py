@@ -33,7 +33,7 @@ from ddarm_description.ros_parameters import declare, on_change
 from .profiles import (CHIRP_SWEEPS, ChirpProfile, DelayedStep, FilePlayback, MinimumJerkMove, Profile,
                        ProfileError, SineProfile, StaircaseProfile, StepProfile, TrapezoidalMove, cartesian_move,
                        load_reference_csv)
-from .ros_common import LATCHED_QOS, QOS, ThrottledErrors, run, stamp_ns, to_stamp
+from .ros_common import LATCHED_QOS, QOS, STAMPED_INPUT_QOS, ThrottledErrors, run, stamp_ns, to_stamp
 
 PROFILES = ("hold", "step", "sine", "chirp", "trapezoidal", "minimum_jerk", "file", "cartesian")
 TORQUE_PROFILES = ("none", "step", "sine", "chirp", "staircase")
@@ -193,8 +193,8 @@ class CommanderNode(Node):
             return
         self._ready_timer.cancel()
         self.destroy_timer(self._ready_timer)
-        self.pub_references = self.create_publisher(JointState, "/ddarm/commander/references", QOS)
-        self.pub_torque = self.create_publisher(JointState, "/ddarm/commander/torque_references", QOS)
+        self.pub_references = self.create_publisher(JointState, "/ddarm/commander/references", STAMPED_INPUT_QOS)
+        self.pub_torque = self.create_publisher(JointState, "/ddarm/commander/torque_references", STAMPED_INPUT_QOS)
         self.get_logger().info("commander ready")
 
     # ---------------------------------------------------------------- parameters

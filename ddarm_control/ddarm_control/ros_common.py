@@ -17,6 +17,12 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 """docs/INTERFACES.md default: reliable, volatile, keep-last 100 (absorbs a 0.1 s stall at 1 kHz)."""
+STAMPED_INPUT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""The per-tick inputs a lockstep servo waits for by stamp (the commander's references and torque
+demands, the estimates): transient local, keep-last 100, so a reader whose match completes a moment
+after the first ticks (discovery under load) still gets them from the writer's history instead of
+waiting for a stamp that will never come. ``ros2 topic pub`` offers transient local by default."""
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """For on-change state (``/ddarm/commander/done``): a late subscriber gets the current value."""

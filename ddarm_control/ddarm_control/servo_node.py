@@ -33,7 +33,7 @@ from ddarm_description.ros_parameters import declare, on_change
 
 from .laws import JointServo
 from .params import Mode, ServoParameters
-from .ros_common import QOS, ThrottledErrors, default_namespace, run, stamp_ns, to_stamp
+from .ros_common import QOS, STAMPED_INPUT_QOS, ThrottledErrors, default_namespace, run, stamp_ns, to_stamp
 
 REFERENCE_SOURCES = ("commander", "topic")
 TORQUE_SOURCES = ("topic", "commander")
@@ -116,13 +116,13 @@ class ServoNode(Node):
         self.sub_currents = self.create_subscription(JointState, f"/ddarm/{j}/phase_currents",
                                                      self._on_phase_currents, QOS)
         self.sub_references = self.create_subscription(JointState, "/ddarm/commander/references",
-                                                       self._on_references, QOS)
+                                                       self._on_references, STAMPED_INPUT_QOS)
         self.sub_estimates = self.create_subscription(JointState, "/ddarm/torque_estimates",
-                                                      self._on_torque_estimates, QOS)
+                                                      self._on_torque_estimates, STAMPED_INPUT_QOS)
         self.create_subscription(Float64, f"/ddarm/{j}/reference", self._on_reference_topic, QOS)
         self.create_subscription(Float64, f"/ddarm/{j}/torque_reference", self._on_torque_reference, QOS)
         self.sub_demands = self.create_subscription(JointState, "/ddarm/commander/torque_references",
-                                                    self._on_torque_references, QOS)
+                                                    self._on_torque_references, STAMPED_INPUT_QOS)
         self.create_subscription(ClockMsg, "/clock", self._on_clock, QOS)
         self.pub_state = self.create_publisher(JointState, f"/ddarm/{j}/servo_state", QOS)
         self.pub_status = self.create_publisher(DiagnosticArray, f"/ddarm/{j}/servo_status", QOS)

@@ -31,7 +31,7 @@ from std_msgs.msg import Float64
 
 from ddarm_control.laws import nominal_configuration
 from ddarm_control.plant import SensorOptions, SingleJointPlant
-from ddarm_control.ros_common import QOS, stamp_ns, to_stamp
+from ddarm_control.ros_common import QOS, STAMPED_INPUT_QOS, stamp_ns, to_stamp
 from ddarm_description import load_arm
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -203,9 +203,9 @@ class FakeSim:
         self.pub_clock = n.create_publisher(Clock, "/clock", QOS)
         self.pub_js = n.create_publisher(JointState, "/ddarm/joint_states", QOS)
         self.pub_pc = {j: n.create_publisher(JointState, f"/ddarm/{j}/phase_currents", QOS) for j in self.names}
-        self.pub_refs = n.create_publisher(JointState, "/ddarm/commander/references", QOS)
+        self.pub_refs = n.create_publisher(JointState, "/ddarm/commander/references", STAMPED_INPUT_QOS)
         self.torque_references = torque_references
-        self.pub_torque_refs = (n.create_publisher(JointState, "/ddarm/commander/torque_references", QOS)
+        self.pub_torque_refs = (n.create_publisher(JointState, "/ddarm/commander/torque_references", STAMPED_INPUT_QOS)
                                 if torque_references is not None else None)
         for j in self.names:
             n.create_subscription(JointState, f"/ddarm/{j}/current_command/stamped",
@@ -214,7 +214,8 @@ class FakeSim:
         # lockstep on the commander instead of (or besides) servos: wait for its references t_k
         self.await_references = await_references
         self.received_references: dict[int, JointState] = {}
-        self.sub_refs = n.create_subscription(JointState, "/ddarm/commander/references", self._on_references, QOS)
+        self.sub_refs = n.create_subscription(JointState, "/ddarm/commander/references", self._on_references,
+                                              STAMPED_INPUT_QOS)
         self._current: Tick | None = None
         # hooks: mutate the joint-state message of tick k, or skip publishing it (return False)
         self.joint_state_hook: Callable[[int, JointState], bool] | None = None

@@ -73,6 +73,22 @@ def test_sine_starts_immediately_and_matches_the_profile(graph, commander):
             np.testing.assert_allclose(g, w, atol=1e-12)   # same arithmetic: exact to rounding
 
 
+def test_a_late_reader_gets_the_references_it_missed(graph, commander):
+    """The references are transient local (STAMPED_INPUT_QOS): a servo whose reader matches the
+    commander's writer only after some ticks (discovery under load) still receives every reference
+    it waits for, from the writer's history (keep-last 100), instead of waiting for a lost stamp."""
+    from ddarm_control.ros_common import STAMPED_INPUT_QOS
+    sim = commander_sim(graph)
+    commander(profile="hold", start="immediate")
+    sim.wait_ready()
+    sim.step(60)
+    late = {}
+    graph.node.create_subscription(JointState, "/ddarm/commander/references",
+                                   lambda m: late.__setitem__(stamp_ns(m.header.stamp), m), STAMPED_INPUT_QOS)
+    graph.spin_until(lambda: len(late) >= len(sim.received_references), 10.0)
+    assert sorted(late) == sorted(sim.received_references) and len(late) >= 59
+
+
 def test_goal_topics_start_minimum_jerk_moves_and_report_done(graph, commander):
     sim = commander_sim(graph)
     p = commander(max_velocity="[1.0, 1.0, 1.0]", max_acceleration="[10.0, 10.0, 10.0]")

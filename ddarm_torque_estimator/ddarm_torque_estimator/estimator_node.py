@@ -166,7 +166,12 @@ class EstimatorNode(Node):
         self._last_error_log: dict[str, float] = {}
         for joint in self._joints.values():
             joint.publisher = self.create_publisher(Float64, f"/ddarm/{joint.name}/torque_estimate", qos)
-        self._estimates_pub = self.create_publisher(JointState, "/ddarm/torque_estimates", qos)
+        # transient local: a torque servo waits for every stamp, so one whose reader matches a moment
+        # late gets the first estimates from the history (docs/INTERFACES.md)
+        self._estimates_pub = self.create_publisher(
+            JointState, "/ddarm/torque_estimates",
+            QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=p.qos_depth, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self._status_pub = self.create_publisher(DiagnosticArray, "/ddarm/estimator/status", qos)
         self.create_subscription(JointState, "/ddarm/joint_states", self._on_joint_states, qos)
         for j in p.joints:

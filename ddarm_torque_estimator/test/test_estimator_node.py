@@ -13,6 +13,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.srv import SetParameters
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -121,6 +122,13 @@ def test_estimates_equal_the_core_and_the_known_torque(ros_domain, listener, cal
         assert pub.wait(30.0) == 0, pub.output()
         listener.spin_until(lambda: listener.status and int(listener.last_status()["/ddarm/estimator"][2]["published"])
                             >= ticks, 5.0, "a status after the stream")
+        # transient local: a reader that matches late (a torque servo under load) still gets the
+        # writer's last qos_depth estimates from its history, here every tick
+        late = []
+        listener.node.create_subscription(JointState, "/ddarm/torque_estimates", late.append, QoSProfile(
+            depth=ticks, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        listener.spin_until(lambda: len(late) >= ticks, 10.0, "the history of the estimates")
+        assert [stamp_tick(m) for m in late] == list(range(ticks))
     finally:
         assert node.stop(signal.SIGINT) == 0, node.output()
     got = {stamp_tick(m): m for m in listener.estimates}
