@@ -40,9 +40,10 @@ def commander(tmp_path):
 
 
 def commander_sim(graph):
-    # Lockstep on the commander. Its first reference can be lost in discovery (it creates its
-    # publisher when it hears us, but our reader may match its writer a moment later): tick 0 gets
-    # a short timeout, and ``ticks_ok`` lets only that one be missing.
+    # Lockstep on the commander. Its first reference can be missing: it creates its publisher when
+    # its readers have matched our writers, but our /clock writer may match its reader a moment
+    # later, so tick 0 never reaches it (a late match of our references reader is covered: they are
+    # transient local). Tick 0 gets a short timeout, and ``ticks_ok`` lets only that one be missing.
     return FakeSim(graph, [], await_references=True, timeout_s=0.5)
 
 

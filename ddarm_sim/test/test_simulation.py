@@ -1,4 +1,6 @@
 """The simulation core (linkage + drives + sensors + thermal) tick by tick, without ROS."""
+import math
+
 import numpy as np
 import pytest
 from scipy.optimize import curve_fit
@@ -134,6 +136,12 @@ def test_fixture_and_external_torque(sim):
     s = sim.sample()
     gravity = sim.arm.gravity_torque(s.true_position_rad)[1]
     assert s.fixture_torque_nm[1] == pytest.approx(-(40.0 - gravity), abs=0.5)
+
+
+@pytest.mark.parametrize("velocity", [[0.0, 0.1], [0.0, math.nan, 0.0], [math.inf, 0.0, 0.0]])
+def test_turning_fixture_refuses_bad_velocities(sim, velocity):
+    with pytest.raises(ValueError, match="fixture velocity"):
+        sim.set_locked([False, True, False], velocity)
 
 
 @pytest.mark.parametrize("bad", [dict(steps_per_tick=0), dict(payload_kg=-1.0), dict(phase_sequence="sideways"),
