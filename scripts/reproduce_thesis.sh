@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduce thesis chapter 7: run every experiment at full length, then print
 # "quantity | seed value | ours | error % | verdict" and write runs/reproduction/thesis.csv and
-# thesis.md. Takes a while (about half an hour on 2 cores).
+# thesis.md. Takes a while (23 min on this project's 2-core machine).
 # Arguments go to the experiment runs (e.g. experiment names to run only those, before the table).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
