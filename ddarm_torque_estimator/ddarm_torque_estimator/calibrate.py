@@ -143,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         fits = calibrate(bag, a.arm, tuple(a.joints) if a.joints else None, a.settle_ticks, a.min_torque_fraction)
         if a.out is not None:
-            Path(a.out).mkdir(parents=True, exist_ok=True)
+            a.out.mkdir(parents=True, exist_ok=True)
         save_calibrations(output, {name: f.result.calibration for name, f in fits.items()})
         report = write_report(fits, a.arm, Path(bag), a.out, output) if a.out is not None else None
     except (RecordingError, CalibrationFitError, CalibrationError, ValueError, OSError) as exc:

@@ -156,8 +156,10 @@ class EstimatorNode(Node):
                        for j in p.joints}
         on_change(self, lambda: self.params, self._apply)
 
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=p.qos_depth, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
+        def qos_with(durability: DurabilityPolicy) -> QoSProfile:
+            return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=p.qos_depth,
+                              reliability=ReliabilityPolicy.RELIABLE, durability=durability)
+        qos = qos_with(DurabilityPolicy.VOLATILE)
         self._matcher = StampMatcher((JOINT_STATES_KEY,) + p.joints, p.match_window)
         self._index_cache: tuple[tuple[str, ...], list[int] | None] = ((), None)
         self._malformed = 0
@@ -168,10 +170,8 @@ class EstimatorNode(Node):
             joint.publisher = self.create_publisher(Float64, f"/ddarm/{joint.name}/torque_estimate", qos)
         # transient local: a torque servo waits for every stamp, so one whose reader matches a moment
         # late gets the first estimates from the history (docs/INTERFACES.md)
-        self._estimates_pub = self.create_publisher(
-            JointState, "/ddarm/torque_estimates",
-            QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=p.qos_depth, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self._estimates_pub = self.create_publisher(JointState, "/ddarm/torque_estimates",
+                                                    qos_with(DurabilityPolicy.TRANSIENT_LOCAL))
         self._status_pub = self.create_publisher(DiagnosticArray, "/ddarm/estimator/status", qos)
         self.create_subscription(JointState, "/ddarm/joint_states", self._on_joint_states, qos)
         for j in p.joints:
