@@ -21,6 +21,8 @@ import sys
 import time
 from pathlib import Path
 
+from ddarm_description.testing import held_domain
+
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -134,7 +136,8 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--block", type=int, default=10_000)
     p.add_argument("--ticks", type=int, default=3000)
-    p.add_argument("--domain", type=int, default=229, help="ROS domain id for the node and this process")
+    p.add_argument("--domain", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "0")) or None,
+                   help="ROS domain id for the node and this process (default: $ROS_DOMAIN_ID, else a free one)")
     a = p.parse_args()
     one, block = core_rates(a.block)
     print(f"core_estimates_per_s_one_sample_per_call: {one:.0f} 1/s")
@@ -143,7 +146,11 @@ def main() -> int:
     if not NODE_EXE.exists():
         print(f"{NODE_EXE} missing: run scripts/setup.sh", file=sys.stderr)
         return 2
-    r = end_to_end(a.ticks, a.domain)
+    if a.domain is None:
+        with held_domain() as (domain, _):
+            r = end_to_end(a.ticks, domain)
+    else:
+        r = end_to_end(a.ticks, a.domain)
     print(f"e2e_latency_median_phase_currents_to_estimate_received: {r['median']:.0f} us")
     print(f"e2e_latency_p99: {r['p99']:.0f} us")
     print(f"e2e_latency_max: {r['max']:.0f} us")

@@ -5,7 +5,7 @@
    1 kHz — real-time factor and the simulator's per-tick wall-time percentiles (its own log line);
 3. the same nodes composed in one process on one EventsExecutor.
 
-    source scripts/env.sh && ROS_DOMAIN_ID=190 python bench/graph_bench.py [--sim-seconds 3]
+    source scripts/env.sh && python -m ddarm_description.testing python bench/graph_bench.py [--sim-seconds 3]
 """
 from __future__ import annotations
 

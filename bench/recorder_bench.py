@@ -7,13 +7,12 @@ Prints ``name: value unit`` lines. Run from the repo root after setup (the node 
 Writer: raw CDR JointState (3 joints) bytes into a bag, per compression. Node: a publisher in this
 process floods ``--topics`` JointState topics at rising aggregate rates for ``--seconds`` each (one
 fresh recorder per rate, reliable keep-last 100 as in INTERFACES.md); a rate is sustained when the
-recorder's counts.json equals what was published. Uses ROS domain ids 100-149 (lock files shared
-with the recorder tests).
+recorder's counts.json equals what was published. Takes a free ROS domain of the shared pool
+(``ddarm_description.testing.held_domain``).
 """
 from __future__ import annotations
 
 import argparse
-import fcntl
 import json
 import os
 import shutil
@@ -24,9 +23,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from ddarm_description.testing import held_domain
+
 ROOT = Path(__file__).resolve().parents[1]
 RECORDER_EXE = ROOT / "install/ddarm_tools/lib/ddarm_tools/recorder_node"
-DOMAINS = range(100, 150)
 
 
 def joint_state_cdr(k: int) -> bytes:
@@ -57,19 +57,6 @@ def bench_writer(n: int, out: Path) -> None:
         print(f"recorder_writer_{compression}_rate: {best:.4g} msg/s")
         print(f"recorder_writer_{compression}_throughput: {best * len(payloads[0]) / 1e6:.3g} MB/s")
         print(f"recorder_writer_{compression}_file_size_per_100k: {size / n * 1e5 / 1e6:.3g} MB")
-
-
-def lock_domain() -> tuple[int, object]:
-    lock_dir = Path("/tmp/ddarm_test_domains")
-    lock_dir.mkdir(exist_ok=True)
-    for domain in reversed(DOMAINS):  # from the top: the tests start at the bottom
-        handle = open(lock_dir / f"{domain}.lock", "w")
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            return domain, handle
-        except BlockingIOError:
-            handle.close()
-    sys.exit("no free ROS domain id in 100-149")
 
 
 def cpu_seconds(pid: int) -> float:
@@ -129,8 +116,9 @@ def bench_node_rate(node, topics: int, rate: float, seconds: float, out: Path, e
 
 def bench_node(topics: int, rates: list[float], seconds: float, out: Path, depth: int) -> None:
     import rclpy
-    domain, lock = lock_domain()
-    os.environ.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    held = held_domain()
+    _, env = held.__enter__()
+    os.environ.update(env)
     rclpy.init()
     node = rclpy.create_node("recorder_bench")
     payload_bytes = len(joint_state_cdr(1))
@@ -147,7 +135,7 @@ def bench_node(topics: int, rates: list[float], seconds: float, out: Path, depth
     finally:
         node.destroy_node()
         rclpy.shutdown()
-        lock.close()
+        held.__exit__(None, None, None)
     print(f"recorder_node_topics: {topics} topics")
     print(f"recorder_node_qos_depth: {depth} messages")
     print(f"recorder_node_message_size: {payload_bytes} bytes")

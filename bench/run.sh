@@ -7,11 +7,11 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/scripts/setup.sh" >/dev/null
 # shellcheck disable=SC1091
 . "$root/scripts/env.sh"
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID_BENCH:-250}"   # outside every test suite's range
 out="$(mktemp)"
 for bench in "$root"/bench/*_bench.py; do
   echo "# $(basename "$bench")" >&2
-  python "$bench" | tee -a "$out"
+  # each benchmark on a free domain of the shared pool, away from any test suite's traffic
+  python -m ddarm_description.testing python "$bench" | tee -a "$out"
 done
 python - "$out" "$root/bench/results.json" <<'PY'
 import json, re, sys

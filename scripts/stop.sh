@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Stop exactly the processes recorded in $DDARM_RUN_DIR/*.pid (default runs/current): SIGINT to
-# each, SIGTERM to those still running after $DDARM_STOP_GRACE_S seconds (default 10), then report.
-# A PID is signalled only while its command line is still a ddarm executable (not a recycled PID).
-# Exit status 0 when every recorded process has ended, 1 otherwise.
+# each; SIGTERM to those still running after $DDARM_STOP_GRACE_S seconds (default 5; every node
+# exits within 2 s of SIGINT); SIGKILL to those still running 2 s later. One line per process says
+# how it ended. A PID is signalled only while its command line is still a ddarm executable (not a
+# recycled PID). Exit status 0 when every process ended on SIGINT or SIGTERM (or had already
+# exited), 1 when one had to be killed, 2 when one survived even SIGKILL.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 run_dir="${DDARM_RUN_DIR:-$root/runs/current}"
-grace="${DDARM_STOP_GRACE_S:-10}"
+grace="${DDARM_STOP_GRACE_S:-5}"
+term_grace=2
 shopt -s nullglob
 pid_files=("$run_dir"/*.pid)
 [ ${#pid_files[@]} -eq 0 ] && { echo "stop: no PID files in $run_dir"; exit 0; }
@@ -14,12 +17,16 @@ pid_files=("$run_dir"/*.pid)
 ours() {  # is $1 still one of our processes (alive, not a zombie, a ddarm command line)?
   [ -r "/proc/$1/cmdline" ] || return 1
   [ "$(awk '{print $3}' "/proc/$1/stat" 2>/dev/null)" != "Z" ] || return 1
-  tr '\0' ' ' < "/proc/$1/cmdline" | grep -q -e "$root/install/" -e ddarm
+  tr '\0' ' ' < "/proc/$1/cmdline" | grep -e "$root/install/" -e ddarm > /dev/null
 }
-declare -A name_of
+declare -A name_of how
 for f in "${pid_files[@]}"; do
   pid="$(cat "$f")"; name="$(basename "$f" .pid)"
-  if ours "$pid"; then name_of[$pid]="$name"; kill -INT "$pid" 2>/dev/null; fi
+  if ours "$pid"; then
+    name_of[$pid]="$name"; how[$pid]="SIGINT"; kill -INT "$pid" 2>/dev/null
+  else
+    echo "stop: $name (pid $pid) had already exited"
+  fi
   rm -f "$f"
 done
 wait_all() {  # wait up to $1 s for every remaining PID to end
@@ -32,15 +39,24 @@ wait_all() {  # wait up to $1 s for every remaining PID to end
   done
   return 1
 }
-if ! wait_all "$grace"; then
+escalate() {  # send $1 to every survivor, note it, wait $2 s
   for pid in "${!name_of[@]}"; do
-    if ours "$pid"; then echo "stop: ${name_of[$pid]} (pid $pid) ignored SIGINT for ${grace} s; SIGTERM"; kill -TERM "$pid"; fi
+    if ours "$pid"; then
+      echo "stop: ${name_of[$pid]} (pid $pid) still running after ${how[$pid]}; sending $1" >&2
+      how[$pid]="$1"; kill "-${1#SIG}" "$pid" 2>/dev/null
+    fi
   done
-  wait_all 5
-fi
+  wait_all "$2"
+}
+wait_all "$grace" || escalate SIGTERM "$term_grace" || escalate SIGKILL "$term_grace"
 status=0
 for pid in "${!name_of[@]}"; do
-  if ours "$pid"; then echo "stop: ${name_of[$pid]} (pid $pid) still running" >&2; status=1
-  else echo "stop: ${name_of[$pid]} (pid $pid) stopped"; fi
+  if ours "$pid"; then
+    echo "stop: ${name_of[$pid]} (pid $pid) survived SIGKILL" >&2; status=2
+  elif [ "${how[$pid]}" = SIGKILL ]; then
+    echo "stop: ${name_of[$pid]} (pid $pid) killed (SIGKILL)"; [ $status = 0 ] && status=1
+  else
+    echo "stop: ${name_of[$pid]} (pid $pid) stopped (${how[$pid]})"
+  fi
 done
 exit $status

@@ -33,19 +33,13 @@ from ddarm_control.laws import nominal_configuration
 from ddarm_control.plant import SensorOptions, SingleJointPlant
 from ddarm_control.ros_common import QOS, STAMPED_INPUT_QOS, stamp_ns, to_stamp
 from ddarm_description import load_arm
+from ddarm_description.testing import reserved_domain  # noqa: F401  (the test modules' domains)
 
 ROOT = Path(__file__).resolve().parents[2]
 INSTALL = ROOT / "install"
 TICK_NS = 1_000_000
 DISCOVERY_TIMEOUT_S = 30.0
 """Discovery takes 0.2-4 s on this machine (ENVIRONMENT.md); 30 s only bounds a broken run."""
-
-
-def domain_id(offset: int) -> int:
-    """A ROS domain in 150-199 (the range reserved for these tests): five per test module
-    (``offset`` 0-4), ten slots chosen by PID so two concurrent runs of the suite rarely meet."""
-    assert 0 <= offset < 5
-    return 150 + (os.getpid() % 10) * 5 + offset
 
 
 def ros_env(domain: int) -> dict[str, str]:

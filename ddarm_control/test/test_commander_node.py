@@ -9,12 +9,12 @@ import pytest
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
-from control_graph_kit import FakeSim, RosSide, commander_process, domain_id
+from control_graph_kit import FakeSim, RosSide, commander_process, reserved_domain
 from ddarm_control.profiles import MinimumJerkMove, SineProfile, cartesian_target
 from ddarm_control.ros_common import LATCHED_QOS, QOS, stamp_ns
 
 pytestmark = pytest.mark.integration
-DOMAIN = domain_id(1)
+DOMAIN = reserved_domain()
 NODE = "/ddarm/commander"
 TICK = 1e-3
 

@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
 
-from control_graph_kit import ROOT, RosSide, domain_id, ros_env
+from control_graph_kit import ROOT, RosSide, reserved_domain, ros_env
 from ddarm_control.plant import step_metrics
 from ddarm_control.ros_common import QOS, stamp_ns
 from ddarm_description import load_arm
 from ddarm_description.report import nominal_configuration
 
 pytestmark = pytest.mark.integration
-DOMAIN = domain_id(2)
+DOMAIN = reserved_domain()
 STEP_RAD = 2.0e-3
 """21 counts of the 16-bit resolver (96 µrad each), so the ±5 % band is a resolvable count; at the
 core's 0.5 mrad (5 counts) the band is below one count and the held position dithers out of it."""

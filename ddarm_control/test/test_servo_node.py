@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 from std_msgs.msg import Float64
 
-from control_graph_kit import FakeSim, RosSide, domain_id, servo_process
+from control_graph_kit import FakeSim, RosSide, reserved_domain, servo_process
 from ddarm_control.plant import step_metrics
 from ddarm_control.ros_common import QOS
 
 pytestmark = pytest.mark.integration
-DOMAIN = domain_id(0)
+DOMAIN = reserved_domain()
 NODE = "/ddarm/joint2/servo"
 J2 = 1          # joint2's index in the arm's joint vector
 

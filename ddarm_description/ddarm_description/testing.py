@@ -1,7 +1,7 @@
-"""Test support shared by every package's integration tests (pure Python, no rclpy).
+"""Test support shared by every package's integration tests and benchmarks (pure Python, no rclpy).
 
-Each package's tests draw ROS domain ids from their own range, so suites running at the same
-time never see each other's traffic; within a range, a lock file marks a domain in use.
+ROS domain ids come from one pool, ``SAFE_DOMAIN_IDS``; a lock file per id marks it in use, so
+suites and benchmarks running at the same time never see each other's traffic.
 """
 from __future__ import annotations
 
@@ -13,17 +13,39 @@ import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from typing import Iterable, Iterator
 
 LOCK_DIR = Path("/tmp/ddarm_test_domains")
+FASTDDS_PORT_BASE, FASTDDS_DOMAIN_GAIN = 7400, 250
+"""RTPS well-known ports (DDSI-RTPS 2.x §9.6.1.1, Fast DDS defaults): a participant of domain d uses
+7400 + 250 d + 0..11 plus 2 per participant index."""
+EPHEMERAL_PORTS = range(32768, 61000)
+"""Linux's default ``net.ipv4.ip_local_port_range``: any program's outgoing connection may take one."""
+INTERACTIVE_DOMAIN_IDS = (0, 42)
+"""ROS's default domain and scripts/env.sh's: left to users' interactive graphs."""
+SAFE_DOMAIN_IDS = tuple(d for d in (*range(1, 102), *range(215, 233)) if d not in INTERACTIVE_DOMAIN_IDS)
+"""Every domain a test, benchmark or script may pick. Above 232 the ports pass 65535 and Fast DDS
+refuses the domain ("Calculated port number is too high"); 102-214 put a domain's ports inside the
+ephemeral range, where another program's connection can hold one and make a test flaky; 1-101 stay
+below it with up to 53 participants, 215-232 above it."""
+
+
+def domain_ports(domain: int, participants: int = 1) -> range:
+    """UDP ports Fast DDS uses for ``participants`` participants of ``domain``."""
+    base = FASTDDS_PORT_BASE + FASTDDS_DOMAIN_GAIN * domain
+    return range(base, base + 12 + 2 * participants)
 
 
 @contextlib.contextmanager
-def held_domain(domain_range: range) -> Iterator[tuple[int, dict[str, str]]]:
-    """An unused ROS_DOMAIN_ID of ``domain_range`` and the environment for the test's processes
-    (discovery on localhost only, unbuffered output); held until the block ends."""
+def held_domain(domains: Iterable[int] = SAFE_DOMAIN_IDS) -> Iterator[tuple[int, dict[str, str]]]:
+    """An unused ROS_DOMAIN_ID of ``domains`` (default: the whole safe pool) and the environment for
+    the test's processes (discovery on localhost only, unbuffered output); held until the block ends."""
+    domains = list(domains)
+    unsafe = [d for d in domains if d not in SAFE_DOMAIN_IDS]
+    if unsafe:
+        raise ValueError(f"ROS domain ids {unsafe} are outside SAFE_DOMAIN_IDS (see its docstring)")
     LOCK_DIR.mkdir(exist_ok=True)
-    for domain in domain_range:
+    for domain in domains:
         handle = open(LOCK_DIR / f"{domain}.lock", "w")
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -37,7 +59,18 @@ def held_domain(domain_range: range) -> Iterator[tuple[int, dict[str, str]]]:
         finally:
             handle.close()
         return
-    raise RuntimeError(f"no free ROS domain id in {domain_range}")
+    raise RuntimeError(f"no free ROS domain id among {len(domains)} (all locked in {LOCK_DIR})")
+
+
+_RESERVED: list = []
+
+
+def reserved_domain() -> int:
+    """A domain of the pool locked for the rest of this process: for a test module's constant."""
+    held = held_domain()
+    domain, _ = held.__enter__()
+    _RESERVED.append(held)
+    return domain
 
 
 @dataclass
@@ -89,3 +122,21 @@ class LoggedProcess:
             self.popen.kill()
             self.popen.wait()
         self._log.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m ddarm_description.testing CMD ...``: run CMD on a free domain of the pool, held
+    while it runs (benchmarks and scripts that must not meet a test suite's traffic)."""
+    import sys
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["--"]:
+        argv = argv[1:]
+    if not argv:
+        print("usage: python -m ddarm_description.testing [--] COMMAND [ARG ...]", file=sys.stderr)
+        return 2
+    with held_domain() as (_, env):
+        return subprocess.run(argv, env=env).returncode
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -9,17 +9,16 @@ from pathlib import Path
 
 from ddarm_description.testing import held_domain
 
-DOMAIN_RANGE = range(60, 100)     # this package's tests only; other packages use other ranges
 ROOT = Path(__file__).resolve().parents[2]
 SIM_NODE = ROOT / "install" / "ddarm_sim" / "lib" / "ddarm_sim" / "sim_node"
 RESPONDER = Path(__file__).with_name("sim_responder.py")
 
 
 class Domain:
-    """An unused ROS_DOMAIN_ID of this package's range, held while the test runs."""
+    """An unused ROS_DOMAIN_ID of the shared pool (ddarm_description.testing), held while the test runs."""
 
     def __init__(self):
-        self._held = held_domain(DOMAIN_RANGE)
+        self._held = held_domain()
         self.id, self._env = self._held.__enter__()
 
     def env(self) -> dict[str, str]:

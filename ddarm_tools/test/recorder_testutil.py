@@ -20,7 +20,6 @@ ROOT = Path(__file__).resolve().parents[2]
 RECORDER_EXE = ROOT / "install/ddarm_tools/lib/ddarm_tools/recorder_node"
 TOOLS_EXE = ROOT / "install/ddarm_tools/lib/ddarm_tools/ddarm_tools"
 PUBLISHER = Path(__file__).with_name("recorder_testpub.py")
-DOMAIN_RANGE = range(100, 150)  # the recorder tests' share of domain ids (others test concurrently)
 TICK_NS = 1_000_000  # simulated 1 kHz tick
 
 # topic -> type; the base set published every tick, the late topic appears mid-run.
@@ -70,8 +69,8 @@ def tick_of(fields: dict[str, Any]) -> int:
 
 @pytest.fixture
 def ros_domain() -> Iterator[RosDomain]:
-    """An unused domain id of this package's range, held for the test."""
-    with held_domain(DOMAIN_RANGE) as (domain, env):
+    """An unused domain id of the shared pool (ddarm_description.testing), held for the test."""
+    with held_domain() as (domain, env):
         yield RosDomain(domain, env)
 
 

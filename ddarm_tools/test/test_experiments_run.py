@@ -12,12 +12,11 @@ from ddarm_tools.experiments.definition import load_experiment
 from ddarm_tools.experiments.runner import run_experiment
 
 pytestmark = pytest.mark.integration
-DOMAINS = range(230, 240)
 
 
 @pytest.fixture
 def env():
-    with held_domain(DOMAINS) as (_, environment):
+    with held_domain() as (_, environment):
         yield environment
 
 

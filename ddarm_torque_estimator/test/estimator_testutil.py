@@ -26,7 +26,6 @@ import estimator_synthetic as synthetic
 ROOT = Path(__file__).resolve().parents[2]
 NODE_EXE = ROOT / "install/ddarm_torque_estimator/lib/ddarm_torque_estimator/estimator_node"
 PUBLISHER = Path(__file__).with_name("estimator_testpub.py")
-DOMAIN_RANGE = range(200, 230)  # the estimator tests' share of domain ids (others test concurrently)
 TICK_NS = 1_000_000
 JOINTS = ("joint2", "joint3")
 ALL_JOINTS = ("joint1", "joint2", "joint3")
@@ -81,8 +80,8 @@ def is_nan_tick(tick: int) -> bool:
 
 @pytest.fixture
 def ros_domain() -> Iterator[RosDomain]:
-    """An unused domain id of this package's range, held for the test."""
-    with held_domain(DOMAIN_RANGE) as (domain, env):
+    """An unused domain id of the shared pool (ddarm_description.testing), held for the test."""
+    with held_domain() as (domain, env):
         yield RosDomain(domain, env)
 
 
