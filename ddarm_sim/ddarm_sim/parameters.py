@@ -73,6 +73,9 @@ class SimNodeParameters:
     status_rate_hz: float = declared(100.0, "Hz", "rate of /ddarm/sim/drive_status (simulated time)", 0.0, 1000.0,
                                      minimum_open=True)
     duration_s: float = declared(0.0, "s", "stop after this simulated time (0: run until shut down)", 0.0, 1.0e6)
+    progress_period_s: float = declared(10.0, "s", "wall time between the log lines `progress: <t> s of <duration> "
+                                                   "s simulated` (the experiment runner follows them; 0: none)",
+                                        0.0, 3600.0)
     gui: bool = declared(False, "", "PyBullet GUI instead of DIRECT", read_only=True)
 
     def validate(self) -> str | None:

@@ -36,6 +36,8 @@ PHASES = ["phase_a", "phase_b", "phase_c"]
 FAULT_COMMAND_TIMEOUT = 4
 FAULT_WATCHDOG = 8
 _LOG_EVERY_S = 2.0
+PROGRESS_PREFIX = "progress: "
+"""Start of the periodic progress log line (``progress: 12.300 s of 60 s simulated``)."""
 
 
 def _stamp(ns: int) -> Time:
@@ -93,6 +95,7 @@ class SimNode(Node):
 
         self._messages()
         self._rtf_wall, self._rtf_tick = time.monotonic(), 0
+        self._progress_wall = time.monotonic()
         self._status_every = max(1, round(1.0 / (p.status_rate_hz * self.sim.config.tick_s)))
         self._diag_every = max(1, round(0.1 / self.sim.config.tick_s))
         self.get_logger().info(f"simulating {p.arm} in {p.mode} mode, tick {self.sim.config.tick_s * 1e3:g} ms, "
@@ -267,6 +270,14 @@ class SimNode(Node):
             self.pub_rtf.publish(Float64(data=rtf))
             self._rtf_wall, self._rtf_tick = now, self.sim.tick
 
+    def _log_progress(self) -> None:
+        period = self.params.progress_period_s
+        now = time.monotonic()
+        if period and now - self._progress_wall >= period:
+            self._progress_wall = now
+            of = f" of {self.params.duration_s:g} s" if self.params.duration_s else ""
+            self.get_logger().info(f"{PROGRESS_PREFIX}{self.sim.time_s:.3f} s{of} simulated")
+
     # ---------------------------------------------------------------- time
     def wait_for_servos(self, executor) -> None:
         """Lockstep start: wait until every expected joint's command topic has a publisher and
@@ -325,6 +336,7 @@ class SimNode(Node):
         else:
             self._realtime_tick(executor)
         self._real_time_factor()
+        self._log_progress()
         if self.params.duration_s and self.sim.time_s >= self.params.duration_s - 1e-12:
             self.finished = True
 
@@ -386,7 +398,7 @@ class SimNode(Node):
     def run(self, executor) -> None:
         if self.params.mode == "lockstep":
             self.wait_for_servos(executor)
-        self._rt_start = time.monotonic()
+        self._rt_start = self._progress_wall = time.monotonic()
         self.get_logger().info("sim running")
         while rclpy.ok() and not self.finished:
             self.step(executor)

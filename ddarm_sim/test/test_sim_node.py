@@ -2,6 +2,7 @@
 
 Every process runs on its own ROS_DOMAIN_ID with discovery restricted to localhost."""
 import math
+import re
 import subprocess
 import sys
 import time
@@ -63,6 +64,13 @@ def test_turning_fixture_parameter(domain, tmp_path):
     moved = np.degrees(q[-1, 1:4] - q[0, 1:4])
     assert moved[1] == pytest.approx(5.0 * 0.299, abs=0.03)
     assert abs(moved[0]) > 0.5
+
+
+def test_progress_lines_report_the_simulated_time(domain, tmp_path):
+    """The experiment runner follows these lines (`progress_period_s` of wall time apart)."""
+    _, log = _lockstep_run(domain, tmp_path, "progress", ticks=300, progress_period_s=0.01)
+    reported = [float(v) for v in re.findall(r"progress: ([0-9.]+) s of 0.3 s simulated", log)]
+    assert reported and reported == sorted(reported) and 0.0 < reported[-1] <= 0.3
 
 
 def test_other_seed_gives_other_noise(domain, tmp_path):

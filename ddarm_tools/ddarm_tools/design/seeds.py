@@ -82,6 +82,8 @@ class Comparison:
     seed: SeedValue
     ours: float
     note: str
+    failed: bool = False
+    """No value: the run that measures this row failed (``note`` says why)."""
 
     @property
     def error_pct(self) -> float:
@@ -96,6 +98,8 @@ class Comparison:
 
     @property
     def verdict(self) -> str:
+        if self.failed:
+            return "failed"
         if self.reproduced:
             return "reproduced" if self.seed.tolerance_pct is None else f"within ±{self.seed.tolerance_pct:g} %"
         if not self.seed.seed_consistent:
@@ -112,7 +116,13 @@ def compare(seeds: list[SeedValue], ours: Mapping[str, tuple[float, str]]) -> li
 
 
 def _fmt(value: float) -> str:
+    if not math.isfinite(value):
+        return "—"
     return f"{value:.4g}" if abs(value) < 1e4 else f"{value:.0f}"
+
+
+def _pct(value: float, spec: str) -> str:
+    return format(value, spec) if math.isfinite(value) else "—"
 
 
 def write_csv(rows: list[Comparison], path: Path) -> None:
@@ -121,7 +131,7 @@ def write_csv(rows: list[Comparison], path: Path) -> None:
         writer.writerow(CSV_COLUMNS)
         for r in rows:
             writer.writerow([r.seed.quantity, r.seed.unit, repr(r.seed.seed_value), _fmt(r.ours),
-                             f"{r.error_pct:.2f}", r.verdict, r.seed.source])
+                             _pct(r.error_pct, ".2f"), r.verdict, r.seed.source])
 
 
 def markdown_table(rows: list[Comparison]) -> str:
@@ -135,7 +145,7 @@ def markdown_table(rows: list[Comparison]) -> str:
             notes.append(text)
             mark = f" [{len(notes)}]"
         lines.append(f"| {cell(r.seed.quantity)}{mark} | {r.seed.unit} | {r.seed.seed_value:g} | {_fmt(r.ours)} | "
-                     f"{r.error_pct:+.2f} | {r.verdict} | {r.seed.source} |")
+                     f"{_pct(r.error_pct, '+.2f')} | {r.verdict} | {r.seed.source} |")
     lines.append("")
     lines += [f"[{i}] {n}" for i, n in enumerate(notes, 1)]
     return "\n".join(lines) + "\n"

@@ -2,11 +2,13 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
 from .definition import ExperimentError, list_experiments, load_experiment
 from . import reproduce
+from .progress import ProgressReport
 from .runner import run_experiment
 
 
@@ -25,12 +27,31 @@ PASSTHROUGH = {"reproduce-thesis": reproduce.main}
 """Subcommands with their own argument parser: ``ddarm_tools reproduce-thesis --help`` shows it."""
 
 
+SUMMARY_CHARS = 100
+
+
+def listing() -> str:
+    """One line per experiment: name, simulated length (full / CI short form), first sentence."""
+    lines = []
+    for name in list_experiments():
+        e = load_experiment(name)
+        summary = re.split(r"\.\s+(?=[A-Z])", " ".join(e.description.split()))[0].rstrip(".")
+        if len(summary) > SUMMARY_CHARS:
+            summary = summary[:SUMMARY_CHARS - 1].rsplit(" ", 1)[0] + " …"
+        lines.append(f"{name:38s} {e.duration_s:6g} s ({e.short_duration_s:g} s short)  {summary}")
+    return "\n".join(lines)
+
+
 def _run(args: argparse.Namespace) -> int:
-    if args.list or not args.name:
-        print("\n".join(list_experiments()))
-        return 0
     try:
-        result = run_experiment(load_experiment(args.name), args.out, short=args.short)
+        if args.list or not args.name:
+            print(listing())
+            return 0
+        experiment = load_experiment(args.name)
+        report = ProgressReport(sys.stderr)
+        report.start(1, experiment.name, experiment.short_duration_s if args.short else experiment.duration_s)
+        result = run_experiment(experiment, args.out, short=args.short, progress=report.update)
+        report.done()
     except (ExperimentError, RuntimeError, FileNotFoundError, TimeoutError) as exc:
         print(f"ddarm_tools experiment: error: {exc}", file=sys.stderr)
         return 2

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -17,6 +18,7 @@ from ddarm_tools.design.arms import tools_config_dir
 from ddarm_tools.design.seeds import Comparison, load_seed_values, markdown_table, write_csv
 
 from .definition import ExperimentError, list_experiments, load_experiment
+from .progress import ProgressReport
 from .runner import run_experiment
 
 NOTES_FILE = "thesis_notes.yaml"
@@ -39,12 +41,22 @@ def with_derived_rows(ours: dict[str, float]) -> dict[str, float]:
     return {**ours, WORST_COUPLING: max(table)} if table and WORST_COUPLING not in ours else dict(ours)
 
 
-def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path) -> tuple[list[Comparison], list[str]]:
-    """Write thesis.csv and thesis.md; returns the comparisons and the seed rows not measured."""
+def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
+                failed: dict[str, str] | None = None) -> tuple[list[Comparison], list[str]]:
+    """Write thesis.csv and thesis.md; returns the comparisons and the seed rows not measured.
+    ``failed`` maps the rows of experiments that failed to the reason: they are rows of the table,
+    verdict ``failed``, with the reason as their note."""
     ours = with_derived_rows(ours)
+    failed = failed or {}
+    if any(row.startswith(TABLE_7_II_PREFIX) and not row.endswith(VARIANT_SUFFIX) for row in failed):
+        # the worst coupling is the maximum over every Table 7-II row: with one missing it is not known
+        ours.pop(WORST_COUPLING, None)
+        failed = {**failed, WORST_COUPLING: "a Table 7-II experiment it is the maximum of failed"}
     seeds = load_seed_values(seed_file())
-    rows = [Comparison(s, ours[s.id], notes.get(s.id, "")) for s in seeds if s.id in ours]
-    missing = [s.id for s in seeds if s.id not in ours]
+    rows = [Comparison(s, ours[s.id], notes.get(s.id, "")) if s.id in ours else
+            Comparison(s, math.nan, failed[s.id], failed=True)
+            for s in seeds if s.id in ours or s.id in failed]
+    missing = [s.id for s in seeds if s.id not in ours and s.id not in failed]
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(rows, out_dir / "thesis.csv")
     text = ["# Thesis chapter 7: seed vs ours", "",
@@ -91,6 +103,28 @@ def latest_rows(out_root: Path, names: list[str]) -> tuple[dict[str, float], lis
     return rows, [n for n in names if n not in newest]
 
 
+def run_all(names: list[str], out: Path, short: bool, report: ProgressReport) -> tuple[dict[str, float], dict[str, str]]:
+    """Run every named experiment, going on when one fails. Returns the rows measured and, for each
+    row of a failed experiment, the reason."""
+    experiments = [load_experiment(name) for name in names]        # a bad definition stops at once
+    report.total = len(experiments)
+    report.total_simulated_s = sum(e.short_duration_s if short else e.duration_s for e in experiments)
+    ours: dict[str, float] = {}
+    failed: dict[str, str] = {}
+    for i, experiment in enumerate(experiments, 1):
+        report.start(i, experiment.name, experiment.short_duration_s if short else experiment.duration_s)
+        try:
+            result = run_experiment(experiment, out, short=short, progress=report.update)
+        except (ExperimentError, RuntimeError, FileNotFoundError, TimeoutError, OSError) as exc:
+            reason = " ".join(str(exc).split())
+            report.done(ok=False, reason=reason)
+            failed.update({row: f"experiment {experiment.name} failed: {reason}" for row in experiment.rows})
+            continue
+        report.done()
+        ours.update(result.rows)
+    return ours, failed
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="ddarm_tools reproduce-thesis", description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("runs"), help="root of the run directories")
@@ -99,18 +133,16 @@ def main(argv: list[str] | None = None) -> int:
                         help="run nothing: build the table from the newest full run of each experiment in --out")
     parser.add_argument("experiments", nargs="*", help="only these experiments (default: all)")
     args = parser.parse_args(argv)
-    ours: dict[str, float] = {}
     names = args.experiments or list_experiments()
+    failed: dict[str, str] = {}
     try:
         if args.table_only:
             ours, absent = latest_rows(args.out, names)
             if absent:
                 print(f"no full run yet of: {', '.join(absent)}", file=sys.stderr)
-        for name in [] if args.table_only else names:
-            result = run_experiment(load_experiment(name), args.out, short=args.short)
-            ours.update(result.rows)
-            print(f"{name}: {result.run_dir}", file=sys.stderr)
-        rows, missing = build_table(ours, load_notes(), args.out / "reproduction")
+        else:
+            ours, failed = run_all(names, args.out, args.short, ProgressReport(sys.stderr))
+        rows, missing = build_table(ours, load_notes(), args.out / "reproduction", failed)
     except (ExperimentError, RuntimeError, FileNotFoundError, TimeoutError) as exc:
         print(f"ddarm_tools reproduce-thesis: error: {exc}", file=sys.stderr)
         return 2
@@ -120,4 +152,9 @@ def main(argv: list[str] | None = None) -> int:
     if missing:
         print(f"not measured: {', '.join(missing)}")
     print(f"table: {args.out / 'reproduction' / 'thesis.md'}")
+    if failed:
+        experiments = sorted({reason.split()[1] for reason in failed.values() if reason.startswith("experiment ")})
+        print(f"ddarm_tools reproduce-thesis: {len(experiments)} experiment(s) failed: {', '.join(experiments)}",
+              file=sys.stderr)
+        return 1
     return 0

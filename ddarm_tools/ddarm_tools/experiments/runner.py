@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import time
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Callable
 
 from ddarm_tools.analysis import cli as analysis_cli
 
@@ -21,6 +23,11 @@ from .graph import Graph, executable
 RECORDER = "/ddarm/recorder"
 ESTIMATOR = "/ddarm/estimator"
 COMMANDER = "/ddarm/commander"
+PROGRESS_PERIOD_S = 5.0
+"""Wall period of the simulator's progress lines in a run (the runner reports at least every 10 s)."""
+_PROGRESS_LINE = re.compile(rb"progress: ([0-9.]+) s")
+Progress = Callable[[float, float], None]
+"""``progress(simulated_s, wall_s)``: called while the simulation runs, with its latest figures."""
 
 
 @dataclass(frozen=True)
@@ -43,8 +50,35 @@ def _lookup(analyses: dict, row: str, source: str) -> float:
     return float(value)
 
 
+def _simulated_s(log: Path) -> float | None:
+    """The last simulated time the simulator's log reports, or None."""
+    try:
+        with open(log, "rb") as f:
+            f.seek(max(0, f.seek(0, os.SEEK_END) - 4096))
+            found = _PROGRESS_LINE.findall(f.read())
+    except OSError:
+        return None
+    return float(found[-1]) if found else None
+
+
+def _wait_for_sim(sim, timeout: float, started: float, progress: Progress | None) -> int:
+    """Wait for the simulator process to end, reporting its progress once a second."""
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            return sim.process.wait(1.0)
+        except subprocess.TimeoutExpired:
+            if time.monotonic() > deadline:
+                raise
+        if progress is not None:
+            simulated = _simulated_s(sim.log)
+            if simulated is not None:
+                progress(simulated, time.monotonic() - started)
+
+
 def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
-                   env: dict[str, str] | None = None, timeout_factor: float = 30.0) -> RunResult:
+                   env: dict[str, str] | None = None, timeout_factor: float = 30.0,
+                   progress: Progress | None = None) -> RunResult:
     """Run ``experiment`` (its short form for CI when ``short``) and analyse its bag."""
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     run_dir = out_root / f"{experiment.name}{'-short' if short else ''}-{stamp}"
@@ -77,7 +111,7 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     if experiment.commander is not None:
         listeners["startup_state_listeners"] = [COMMANDER]
     sim_params = {"expected_joints": [j for j in JOINTS if j in experiment.servos],
-                  **listeners, **experiment.sim, "duration_s": duration}
+                  "progress_period_s": PROGRESS_PERIOD_S, **listeners, **experiment.sim, "duration_s": duration}
     sim = graph.add("sim", "ddarm_sim", "sim_node", sim_params)
     started = time.monotonic()
     try:
@@ -87,8 +121,8 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
         graph.start(sim)
         timeout = 120.0 + timeout_factor * duration
         try:
-            code = sim.process.wait(timeout)
-        except Exception as exc:
+            code = _wait_for_sim(sim, timeout, started, progress)
+        except subprocess.TimeoutExpired as exc:
             raise RuntimeError(f"{experiment.name}: the simulation did not finish within {timeout:.0f} s; "
                                f"see {sim.log}") from exc
         if code != 0:
