@@ -142,7 +142,7 @@ def run_closed_loop(servo: JointServo, plant: SingleJointPlant, duration_s: floa
 
 @dataclass(frozen=True)
 class StepMetrics:
-    """Step-response figures; delay = first time at 50 % of the step (REFERENCE §3B-12 leaves the
+    """Step-response figures; delay = first time at 50 % of the step (SOURCES §3B-12 leaves the
     thesis's definition open; the issue fixes it as this)."""
     delay_s: float
     overshoot_fraction: float

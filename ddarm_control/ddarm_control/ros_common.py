@@ -76,7 +76,7 @@ def default_namespace(argv: Sequence[str], parameter: str, template: str) -> str
 
 def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Process main: init, build the node, spin the EventsExecutor with a ``spin_once(timeout)``
-    loop (its ``spin()`` ignores signals in rclpy 7.1.6, ENVIRONMENT.md), stop cleanly on SIGINT or
+    loop (its ``spin()`` ignores signals in rclpy 7.1.6, docs/RUNTIME_NOTES.md §3), stop cleanly on SIGINT or
     SIGTERM. A start-up parameter error is one clear log line and exit status 2, not a traceback."""
     rclpy.init(args=args)
     node = None

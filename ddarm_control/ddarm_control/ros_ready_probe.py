@@ -6,7 +6,7 @@ fails the probe at once instead of after the timeout).
         --publisher /clock /ddarm/joint1/current_command/stamped --node /ddarm_recorder
 
 Exit status 0 when everything is up, 1 on timeout (the missing items are printed), 3 when a
-process died. Discovery takes 0.2-4 s here (ENVIRONMENT.md), so this polls instead of sleeping.
+process died. Discovery takes 0.2-4 s here (docs/RUNTIME_NOTES.md §4), so this polls instead of sleeping.
 """
 from __future__ import annotations
 

@@ -38,7 +38,7 @@ ROOT = Path(__file__).resolve().parents[2]
 INSTALL = ROOT / "install"
 TICK_NS = 1_000_000
 DISCOVERY_TIMEOUT_S = 30.0
-"""Discovery takes 0.2-4 s on this machine (ENVIRONMENT.md); 30 s only bounds a broken run."""
+"""Discovery takes 0.2-4 s on this machine (docs/RUNTIME_NOTES.md §4); 30 s only bounds a broken run."""
 
 
 def domain_id(offset: int) -> int:

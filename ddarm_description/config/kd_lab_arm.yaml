@@ -1,7 +1,7 @@
 # Kim & Desa 1989 §5.4: the CMU laboratory 2-dof serial arm (type 1, q2 RELATIVE, horizontal),
 # initial link parameters of the actuator-sizing example, actuator weights set to zero.
 # Seed: (l, a, m, I) = link 1 (0.303, 0.088, 1.126, 0.103), link 2 (0.254, 0.094, 1.120, 0.003);
-# I centroidal, a = mass-centre distance from the proximal joint (REFERENCE §2C).
+# I centroidal, a = mass-centre distance from the proximal joint (SOURCES §2C).
 # The axial and normal inertias are not in the seed and do not enter the planar dynamics:
 # chosen only to be physical (triangle inequality). A user-supplied arm in ddarm_description's
 # format, used by `ddarm-design sizing` and `replay`.

@@ -1,6 +1,6 @@
 # Kim & Desa 1989 (2.32): the §5.4 laboratory arm with motor 2 added to link 1, AS PRINTED:
 # link 1 (0.303, 0.196, 2.259, 0.129), link 2 (0.254, 0.094, 1.129, 0.003).
-# The printed m2 = 1.129 differs from the initial 1.120 without explanation (REFERENCE §2C);
+# The printed m2 = 1.129 differs from the initial 1.120 without explanation (SOURCES §2C);
 # `ddarm-design sizing` derives its own loaded arm from kd_lab_arm.yaml instead, and the
 # reproduction table shows both. Also the arm of the §6 experiment (Table 4).
 # Axial/normal inertias: chosen, as in kd_lab_arm.yaml.

@@ -1,4 +1,4 @@
-# Kim & Desa 1989 type 1: serial 2R arm (CMU style), horizontal plane, q2 RELATIVE (REFERENCE §1G).
+# Kim & Desa 1989 type 1: serial 2R arm (CMU style), horizontal plane, q2 RELATIVE (SOURCES §1G).
 # Table 1: link 1 includes motor 2 as a point mass at the elbow; I centroidal, a = COM distance.
 # Out-of-plane inertias (axial, normal) are not in the seed and do not enter planar dynamics;
 # they are chosen only so the bodies are physical for the URDF.

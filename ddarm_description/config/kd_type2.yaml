@@ -1,5 +1,5 @@
 # Kim & Desa 1989 type 2: five-bar parallel drive, both actuators at the base, horizontal plane,
-# q2 ABSOLUTE (REFERENCE §1G). Table 1: links 1-4 identical (0.303, 0.088, 1.126, 0.103);
+# q2 ABSOLUTE (SOURCES §1G). Table 1: links 1-4 identical (0.303, 0.088, 1.126, 0.103);
 # l5 = 0.303 does not enter any equation. Link 1 is driven by q1, link 2 (crank) by q2,
 # link 3 (rotates with q2) pivots at the tip of link 1 and carries the tip P at its far end,
 # link 4 (rotates with q1) pivots at the tip of link 2.

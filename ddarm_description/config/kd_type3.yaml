@@ -1,5 +1,5 @@
 # Kim & Desa 1989 type 3: Newman steel-belt arm, horizontal plane, q2 ABSOLUTE: link 2 is driven
-# from the base through a 1:1 belt (REFERENCE §1G). Table 1 as printed; REFERENCE §3A notes that
+# from the base through a 1:1 belt (SOURCES §1G). Table 1 as printed; SOURCES §3A notes that
 # the paper's Table 2 type-3 values need an extra ~0.104 kg m² at joint 1 that the Appendix lacks.
 # We keep the printed data; the design report shows the discrepancy.
 name: kd_type3

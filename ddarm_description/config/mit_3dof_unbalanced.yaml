@@ -2,7 +2,7 @@
 # ahead of the elbow (g6 != 0, violates (6.3)) and the coupler's balance half is lighter than the
 # coupler (m4 != m5, violates (6.4) row 2 and the ratio (6.5)); total linkage mass unchanged.
 # Everything else as in mit_3dof:
-# The decoupled MIT 3-dof direct-drive arm (thesis ch. 6, figs 6-1..6-4; REFERENCE §1C).
+# The decoupled MIT 3-dof direct-drive arm (thesis ch. 6, figs 6-1..6-4; SOURCES §1C).
 # Base joint on a vertical axis; joints 2 and 3 coaxial on a horizontal shoulder axis driving the
 # six-bar parallelogram (links 2-6). The thesis gives no dimensions or masses: every number
 # below is chosen (docs/ARM_MODEL.md says why) so that (6.4)/(6.5) hold exactly:

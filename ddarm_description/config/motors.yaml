@@ -62,7 +62,7 @@ amplifier:
   bus_voltage_v: 340.0                  # seed, §7.2.3
   pwm_frequency_hz: 2000.0              # seed
   no_load_poles_hz: [3.65, 68.0]        # seed, §7.3.1 (measured on the 25 cm motor)
-  dc_gain_db: 35.0                      # seed; read as tach volts per command volt (REFERENCE 3B-12)
+  dc_gain_db: 35.0                      # seed; read as tach volts per command volt (SOURCES §3B-12)
   command_full_scale_v: 10.0            # chosen: D/A +-10 V
 
 sensors:

@@ -1,4 +1,4 @@
-"""Decoupling conditions of the MIT six-bar (thesis (6.2)-(6.5), REFERENCE §1C).
+"""Decoupling conditions of the MIT six-bar (thesis (6.2)-(6.5), SOURCES §1C).
 
 With the link roles of ``parallel_drive`` (thesis numbering: 2 upper arm, 3 crank, 4 counter
 coupler, 5 coupler, 6 forearm), lateral offsets y_i and mass-centre distances g_i:
@@ -8,7 +8,7 @@ coupler, 5 coupler, 6 forearm), lateral offsets y_i and mass-centre distances g_
     G23 = c23 cos(α3 - α2),  c23 = m5 l3 g5 + m6 l2 g6 - m4 l3 g4
 
 With the thesis's y2 = y6 = -a2, y3 = y5 = +a3, y4 = -a3 these are the rows of (6.4); c13 also
-carries the link-3 term m3 a3 g3 that the thesis drops by assuming g3 = 0 (REFERENCE §3B-7).
+carries the link-3 term m3 a3 g3 that the thesis drops by assuming g3 = 0 (SOURCES §3B-7).
 """
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ Conventions (SI throughout):
 - Phase currents are ``i_p = I0 sin(theta_e + phase_p)``; ``I0`` is the phase-current amplitude,
   the quantity Table 7-I's current limits refer to.
 - ``kt_nm_per_a`` is torque per ampere of amplitude ``I0``; the per-phase constant of (7.1) is
-  ``phase_torque_constant = kt / 1.5`` because sin² summed over three phases is 3/2 (REFERENCE §3C-1).
+  ``phase_torque_constant = kt / 1.5`` because sin² summed over three phases is 3/2 (SOURCES §3C-1).
 - The per-phase back-emf amplitude is ``phase_torque_constant * omega`` (power balance).
 - Dissipation at amplitude ``I0`` is ``1.5 R I0²`` (three phases, mean of sin² = 1/2), so the rated
   motor constant ``k_m = tau/sqrt(P)`` fixes the phase resistance.

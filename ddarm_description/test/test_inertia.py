@@ -121,7 +121,7 @@ def _kd_links(arm):
 
 
 def test_kd_types_match_appendix_D():
-    """Kim & Desa's D (REFERENCE §1G) with Table 1 data; I are centroidal."""
+    """Kim & Desa's D (SOURCES §1G) with Table 1 data; I are centroidal."""
     t1, t2, t3 = load_arm("kd_type1"), load_arm("kd_type2"), load_arm("kd_type3")
     rng = np.random.default_rng(8)
     for _ in range(20):
@@ -175,7 +175,7 @@ def test_gravity_is_gradient_of_potential(arm):
 
 
 def test_mit_gravity_matches_derived_closed_form():
-    """REFERENCE §1C: tg2 = g cos a2 (m2g2 - m4g4 + m5g5 + m6l2), tg3 = g cos a3 (m3g3 + (m4+m5)l3 + m6g6)."""
+    """SOURCES §1C: tg2 = g cos a2 (m2g2 - m4g4 + m5g5 + m6l2), tg3 = g cos a3 (m3g3 + (m4+m5)l3 + m6g6)."""
     arm = load_arm("mit_3dof_unbalanced")
     l2, l3, l4, l5, l6 = (arm.params.links[f"link{i}"] for i in range(2, 7))
     for q in random_configurations(arm, 10, seed=11):

@@ -1,7 +1,7 @@
 """The arm's linkage in PyBullet: the generated URDF, its loop closures, end stops, torque I/O.
 
 PyBullet is the rigid-body integrator only; drives, sensors and time live elsewhere. Facts about
-PyBullet this module relies on (ENVIRONMENT.md, and checked in the tests):
+PyBullet this module relies on (docs/RUNTIME_NOTES.md §6, and checked in the tests):
 - default velocity motors hold every joint until disabled (maxForce 0);
 - multibody links get a default linear/angular damping of 0.04, which is not in the arm model;
 - constraint pivots are given in the link's *centre-of-mass* frame, not the URDF link frame;

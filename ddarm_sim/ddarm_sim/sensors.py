@@ -1,4 +1,4 @@
-"""Resolver, tachometer and phase-current measurement chain of each joint (REFERENCE §1D, App. B).
+"""Resolver, tachometer and phase-current measurement chain of each joint (SOURCES §1D, App. B).
 
 All constants come from ``ddarm_description`` ``SensorSpec``; every random draw from the one
 ``numpy.random.Generator`` given to ``SensorBank`` (same seed, same readings). The chain and the

@@ -87,7 +87,7 @@ def test_open_loop_poles_from_chirp_match_catalogue_and_slow_pole_moves_with_loa
         assert slow == pytest.approx(want_slow, rel=0.10), (m.motor.name, jl, slow)
         assert fast == pytest.approx(want_fast, rel=0.10), (m.motor.name, jl, fast)
         if jl > 0.0:
-            # J x4 moves the slow pole to about a quarter; the fast pole barely moves (REFERENCE §1D)
+            # J x4 moves the slow pole to about a quarter; the fast pole barely moves (SOURCES §1D)
             assert slow < 0.5 * m.amplifier.no_load_poles_hz[0]
 
 

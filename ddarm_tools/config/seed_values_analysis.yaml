@@ -2,7 +2,7 @@
 # Same format as seed_values_design.yaml (ddarm_tools.design.seeds): id, quantity, unit,
 # seed_value, resolution (one unit of the printed last digit), source. These are measurements of
 # the real arm, so a report shows the difference in % and no verdict: how close a simulation must
-# come is the experiment's acceptance, not the analysis's. YT = Youcef-Toumi 1985 (REFERENCE §2A).
+# come is the experiment's acceptance, not the analysis's. YT = Youcef-Toumi 1985 (SOURCES §2A).
 
 rows:
   - {id: yt.step.delay.pv, quantity: "position step delay time, P+V feedback", unit: ms, seed_value: 82, resolution: 1, source: "YT §7.3.2, fig. 7-5", tolerance_pct: 20}
@@ -14,7 +14,7 @@ rows:
   - {id: yt.bw.other, quantity: "closed-loop position bandwidth (-3 dB), joints 2-3", unit: Hz, seed_value: 3.1, resolution: 0.1, source: "YT §7.3.2", tolerance_pct: 20}
   - {id: yt.ol.slow, quantity: "open-loop slow pole (no load)", unit: Hz, seed_value: 3.65, resolution: 0.01, source: "YT §7.3.1", tolerance_pct: 20}
   - {id: yt.ol.fast, quantity: "open-loop fast pole (no load)", unit: Hz, seed_value: 68, resolution: 1, source: "YT §7.3.1", tolerance_pct: 20}
-  - {id: yt.ol.dc, quantity: "open-loop DC gain, tach V per command V", unit: dB, seed_value: 35, resolution: 1, source: "YT §7.3.1 (units unstated, REFERENCE §3B-12)", tolerance_pct: 20}
+  - {id: yt.ol.dc, quantity: "open-loop DC gain, tach V per command V", unit: dB, seed_value: 35, resolution: 1, source: "YT §7.3.1 (units unstated, SOURCES §3B-12)", tolerance_pct: 20}
   - {id: yt.coupling.worst, quantity: "coupling, worst of Table 7-II", unit: dB, seed_value: -31, resolution: 1, source: "YT §7.4, Table 7-II", tolerance_pct: 20}
   - {id: yt.cal.cw, quantity: "estimator linear calibration, CW (App. B sum per torque)", unit: V/Nm, seed_value: 0.223, resolution: 0.001, source: "YT §7.5.1, fig. 7-7", tolerance_pct: 20}
   - {id: yt.cal.ccw, quantity: "estimator linear calibration, CCW (App. B sum per torque)", unit: V/Nm, seed_value: 0.260, resolution: 0.001, source: "YT §7.5.1, fig. 7-7", tolerance_pct: 20}

@@ -19,13 +19,13 @@ yt.tip.accel: >-
   Model choice: the slew's acceleration limit follows a stated rule, half the peak-torque
   acceleration 660 Nm / h11 (83.7 rad/s^2, i.e. 63 m/s^2 along the path at 0.75 m); the peak is set
   by the servo's transient when the trapezoid switches from cruise to braking. The thesis's
-  52 m/s^2 is read as the acceleration along the path (REFERENCE §3B-13).
+  52 m/s^2 is read as the acceleration along the path (SOURCES §3B-13).
 yt.bw.base: >-
   The base's sweep ripples by about ±2 dB below the roll-off (the 0.5 rad chirp reaches the
   current clamp), so the half-power crossing sits between 3.4 Hz (first touch) and 4.2 Hz (the
   sustained fall that ddarm-analyze reports).
 yt.cal.cw: >-
-  Seed inconsistency in the units: the thesis never gives its current sensors' V/A gain (REFERENCE
+  Seed inconsistency in the units: the thesis never gives its current sensors' V/A gain (SOURCES
   §3B-10); our catalogue's 0.3 V/A gives 1.5 · 0.3 V/A / 7.67 Nm/A = 0.0587 V/Nm for the 25 cm
   motor, and the thesis's ~0.24 V/Nm would need about 1.2 V/A, with which 30 A would exceed the
   ±10 V ADC (docs/TORQUE_ESTIMATOR.md §4). The calibration itself (kt per direction) is what the

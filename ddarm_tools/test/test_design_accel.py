@@ -93,7 +93,7 @@ def test_startup_iso_scales_linearly_with_a_uniform_torque_scale(scale):
 
 
 def test_inmotion_iso_at_doubled_torque_is_at_least_twice():
-    # REFERENCE §3A: a_iso,im(2 tau) = 2 a_iso,im(tau) + c/||a|| >= 2 a_iso,im(tau)
+    # SOURCES §3A: a_iso,im(2 tau) = 2 a_iso,im(tau) + c/||a|| >= 2 a_iso,im(tau)
     model = KD.closed_form("kd_type2")
     one = acc.inmotion_set(model, Q45, (5, -5), 30).isotropic_margin
     assert acc.inmotion_set(model, Q45, (5, -5), 60).isotropic_margin >= 2 * one
@@ -110,7 +110,7 @@ def test_minimum_torques_give_exactly_the_required_acceleration(cond, kw):
 
 
 def test_seed_comparison_table2_startup_and_sizing():
-    """Seed comparison (REFERENCE §3A): printed to 3 significant figures, so within one unit of
+    """Seed comparison (SOURCES §3A): printed to 3 significant figures, so within one unit of
     the last digit; these are the rows where the seed is self-consistent."""
     d = np.radians
     for name, values in {"kd_type1": (24.4, 26.9), "kd_type2": (21.5, 27.8)}.items():

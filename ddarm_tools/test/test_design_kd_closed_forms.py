@@ -1,4 +1,4 @@
-"""Kim & Desa Appendix closed forms (REFERENCE §1G), used as the independent reference model of
+"""Kim & Desa Appendix closed forms (SOURCES §1G), used as the independent reference model of
 the design tests, and the cross-check that ddarm_description's kd_type* models equal them."""
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-# Table 1 of KD (REFERENCE §2C) and the §5.4 lab arm; (l, a, m, I) per link, I centroidal.
+# Table 1 of KD (SOURCES §2C) and the §5.4 lab arm; (l, a, m, I) per link, I centroidal.
 TABLE1 = {
     "kd_type1": [(0.303, 0.196, 2.259, 0.129), (0.303, 0.088, 1.126, 0.103)],
     "kd_type2": [(0.303, 0.088, 1.126, 0.103)] * 4,

@@ -101,7 +101,7 @@ def test_reproduce_writes_the_table_with_no_unexpected_mismatch(tmp_path):
     assert lines[0] == ",".join(seeds.CSV_COLUMNS)
     assert not any(",MISMATCH," in line for line in lines)
     by_id = {r["id"]: r for r in json.loads((tmp_path / "metrics.json").read_text())["rows"]}
-    # tests pin our values where the seed is inconsistent (REFERENCE §3A recomputation)
+    # tests pin our values where the seed is inconsistent (SOURCES §3A recomputation)
     assert by_id["kd.t2.type1.local"]["ours"] == pytest.approx(-5.736, abs=5e-4)
     assert by_id["kd.t2.type2.im"]["ours"] == pytest.approx(9.983, abs=5e-4)
     assert by_id["kd.t3.type2.im"]["ours"] == pytest.approx(31.53, abs=5e-3)

@@ -12,7 +12,7 @@ Estimation chain, per sample (docs/TORQUE_ESTIMATOR.md has the equations and the
    -1 for the App. B wiring (phase sequence opposite to the resolver count).
 6. Torque ``tau = (kt/1.5) * sum_p i_p sin(theta_e + phi_p) * (1 + ripple(theta_rotor))``: ``kt`` is per
    ampere of phase-current *amplitude* (motor convention), the per-phase constant of (7.1) is kt/1.5
-   (REFERENCE §3C-1); ``kt`` is chosen per torque direction by the sign of the sum.
+   (SOURCES §3C-1); ``kt`` is chosen per torque direction by the sign of the sum.
 
 Bad input policy: the core is stateless, so a block and the same samples one by one give identical
 results. A sample with a non-finite current or angle is returned as torque 0 Nm and zero currents,
@@ -158,7 +158,7 @@ class TorqueEstimator:
 
     def __init__(self, calibration: Calibration, sensors: SensorSpec, *,
                  flow_correction: bool = True, ripple_compensation: bool = True):
-        """``flow_correction=False`` reproduces the App. B listing, which omits (A.i) (REFERENCE §3B-10);
+        """``flow_correction=False`` reproduces the App. B listing, which omits (A.i) (SOURCES §3B-10);
         ``ripple_compensation=False`` is the "without correction" estimate of fig. 7-8."""
         self.calibration = calibration
         self.sensors = sensors

@@ -20,7 +20,7 @@ Policies:
   an incomplete stamp set is dropped and counted once ``match_window`` newer stamps have arrived.
 
 Runs on the EventsExecutor driven by ``spin_once(timeout)``; its ``spin()`` ignores SIGINT in
-rclpy 7.1.6 (docs: /work/shared/ENVIRONMENT.md).
+rclpy 7.1.6 (docs/RUNTIME_NOTES.md §3).
 """
 from __future__ import annotations
 

@@ -186,7 +186,7 @@ PERIOD_POSITIONS = np.radians(np.arange(0.0, 40.0, 1.0))
 
 
 def test_commutation_error_alone_scales_both_directions_alike(drifted_chain, fitted, sensors, capsys):
-    """REFERENCE §3B-11 holds in our chain: the chain is odd in the current once offsets are removed
+    """SOURCES §3B-11 holds in our chain: the chain is odd in the current once offsets are removed
     (gain errors, dead band, flow correction are all odd), so a commutation error scales CW and CCW
     by the same cos(eps)."""
     _, result = fitted

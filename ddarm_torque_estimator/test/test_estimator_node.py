@@ -262,7 +262,7 @@ def test_uncalibrated_says_so_and_a_bad_reload_is_refused(ros_domain, listener, 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_node_stops_on_signal(ros_domain, listener, calibration_file, tmp_path, sig):
-    """The EventsExecutor's spin() would ignore the signal (ENVIRONMENT.md); the spin_once loop must not."""
+    """The EventsExecutor's spin() would ignore the signal (docs/RUNTIME_NOTES.md §3); the spin_once loop must not."""
     node = start_node(ros_domain, tmp_path / "node.log", calibration_file=calibration_file, joints=JOINTS_PARAM)
     listener.wait_for_node()
     start = time.monotonic()

@@ -73,7 +73,7 @@ def _thesis_rows() -> dict[str, seeds.SeedValue]:
 
 
 def thesis_table(report: Report, values: list[tuple[str, float]]) -> None:
-    """Our value beside each named thesis figure (difference in %; no verdict: REFERENCE §2A
+    """Our value beside each named thesis figure (difference in %; no verdict: SOURCES §2A
     figures are measurements of the real arm, the acceptance belongs to the experiment)."""
     rows = seeds.compare([_thesis_rows()[i] for i, _ in values], {i: (v, "") for i, v in values})
     report.text("### Thesis figures")
@@ -127,7 +127,7 @@ def run_step(ctx: Context, report: Report, response: Signal, reference: Signal |
                           reference=None if reference is None else str(reference))
     origin = "as given" if reference is None else f"the largest jump of `{reference}`"
     report.text(f"Response `{response}` of `{ctx.joint}` to the step at {m.step_time_s:.4f} s ({origin}). "
-                "Delay time = step to 50 % of the final change (the thesis does not define it, REFERENCE §3B-12); "
+                "Delay time = step to 50 % of the final change (the thesis does not define it, SOURCES §3B-12); "
                 "rise time 10-90 %; overshoot above the final value; settling into the ±2 % band.")
     report.table(["metric", "value"], [
         ["initial → final", f"{m.initial_value:.6g} → {m.final_value:.6g}"],
@@ -416,7 +416,7 @@ def run_stiffness(ctx: Context, report: Report, arm, positions: str, force_n, lo
     report.text(f"Tip force {vec(result.force_n)} N applied at {load_start_s:g} s; joint angles `{positions}` "
                 f"averaged over {window_s:g} s before it and at the end of the loaded interval, tip displacement from "
                 f"the FK of `{arm.name}`; stiffness = |F| / (displacement along F). Reach {result.reach_m:.3f} m "
-                "(the thesis does not state its reach, REFERENCE §3B-12).")
+                "(the thesis does not state its reach, SOURCES §3B-12).")
     rows = [["tip displacement", f"{vec(result.displacement_mm)} mm ({result.displacement_along_force_mm:.4g} mm along F)"],
             ["stiffness along F", f"{result.stiffness_n_per_mm:.1f} N/mm"]]
     if result.resolution_mm is not None:

@@ -2,7 +2,7 @@
 
 - **Dissipation** P = Σ_p R i_p² (W) from the three measured phase currents after the (A.i) flow
   correction ``i_p - (F/F*)|i_p|`` (F = Σ i_p, F* = Σ |i_p|): a wye winding carries no net
-  current, and the thesis uses flow-corrected currents for this measurement (REFERENCE §4-2).
+  current, and the thesis uses flow-corrected currents for this measurement (SOURCES §4-2).
   R is the catalogue phase resistance, optionally per sample at the winding temperature.
 - **Motor constant**: k_m = slope of the least-squares line |τ| = k_m √P + c (Nm/√W), τ from the
   simulator's truth or the estimator. Samples below ``min_torque_fraction`` of the largest |τ|

@@ -1,6 +1,6 @@
 """Step-response metrics.
 
-Definitions (the thesis uses "delay time" without defining it, REFERENCE §3B-12):
+Definitions (the thesis uses "delay time" without defining it, SOURCES §3B-12):
 - initial value: mean of the response before the step (up to ``pre_window_s``); final value:
   mean of the last ``final_fraction`` of the post-step record. The change is final - initial,
   and r(t) = (y - initial)/change is the normalised response.

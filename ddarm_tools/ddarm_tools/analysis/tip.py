@@ -36,7 +36,7 @@ class TipProfile:
     start_reach_m: float            # horizontal distance of the tip from the base axis at the start
     peak_tangential_acceleration_m_s2: float = 0.0
     """Largest |d|v|/dt|: the acceleration along the path, without the centripetal part. The
-    thesis's 52 m/s² at 12.48 rad/s can only be this one (ω²r alone is 117 m/s², REFERENCE §3B-13)."""
+    thesis's 52 m/s² at 12.48 rad/s can only be this one (ω²r alone is 117 m/s², SOURCES §3B-13)."""
 
     @property
     def speed_m_s(self) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Acceleration sets of horizontal planar 2-dof arms (Kim & Desa 1989, Part II; REFERENCE §1G).
+"""Acceleration sets of horizontal planar 2-dof arms (Kim & Desa 1989, Part II; SOURCES §1G).
 
 The tip acceleration is ``xdd = A tau + k(q, qd)`` with ``A = J D^-1`` (m/s² per Nm) and the
 velocity term ``k = Jdot qd - J D^-1 c(q, qd)`` (m/s²), which equals KD's ``B{qd}²``.

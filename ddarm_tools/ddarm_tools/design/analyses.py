@@ -16,7 +16,7 @@ from .report import Report, fmt, new_figure, vec
 
 CONDITIONS = ("start-up", "in-motion", "local")
 KD_TYPE3_MISSING_D11 = 0.104
-"""kg m² that REFERENCE §3A finds missing from KD's printed type-3 D11 (≈ I2, a pulley or a
+"""kg m² that SOURCES §3A finds missing from KD's printed type-3 D11 (≈ I2, a pulley or a
 link-2-sized inertia at joint 1): with it Table 2's type-3 column is reproduced."""
 DECOUPLED_COUPLING = 1e-9
 """|h_ij|/sqrt(h_ii h_jj) below this counts as decoupled: rounding in H is ~1e-16 relative, and
@@ -149,7 +149,7 @@ def run_power(arm, report: Report, power_w: float = 1000.0, theta1_deg=(0.0, 90.
         report.text(f"Note: the joint range starts at {np.degrees(band.min()):.2f}°, below the crossover "
                     f"{np.degrees(crossover):.2f}°: there the serial drive dissipates marginally less, so "
                     f"the thesis's 'parallel is better for all configurations within the limit' is off "
-                    f"by {np.degrees(crossover - band.min()):.2f}° (REFERENCE §3B-3).")
+                    f"by {np.degrees(crossover - band.min()):.2f}° (SOURCES §3B-3).")
     report.metrics.update(metrics)
     return metrics
 
@@ -261,7 +261,7 @@ def run_accel_sets(models: dict, report: Report, configurations, qd, tau_max, ra
             padded = JointInertiaAdded(model, 0, KD_TYPE3_MISSING_D11)
             alt = [evaluate_sets(padded, q, qd, tau_max, rate_max) for q in configurations]
             report.text(f"Note on {name}: KD's Table 2 type-3 values do not follow from their printed Appendix D "
-                        f"(used above). With D11 + {KD_TYPE3_MISSING_D11} kg m² (REFERENCE §3A) this gives start-up "
+                        f"(used above). With D11 + {KD_TYPE3_MISSING_D11} kg m² (SOURCES §3A) this gives start-up "
                         + ", ".join(fmt(a["start-up"].isotropic) for a in alt)
                         + f", in-motion {fmt(alt[0]['in-motion'].isotropic)}, local {fmt(alt[0]['local'].isotropic)} m/s².")
     for name, model in models.items():

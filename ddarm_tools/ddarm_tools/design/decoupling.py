@@ -1,4 +1,4 @@
-"""Inertia decoupling report (Youcef-Toumi ch. 3-6; REFERENCE §1B-1C).
+"""Inertia decoupling report (Youcef-Toumi ch. 3-6; SOURCES §1B, §1C).
 
 Samples the joint-space inertia H(q) (kg m²) of an arm over a grid of its workspace and reports
 the coupling ``|h_ij| / sqrt(h_ii h_jj)`` (dimensionless, <= 1 for a positive-definite H) and the

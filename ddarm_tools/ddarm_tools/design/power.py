@@ -1,4 +1,4 @@
-"""Power-dissipation analysis of an arm at stall (Youcef-Toumi 1985 ch. 2; REFERENCE §1A).
+"""Power-dissipation analysis of an arm at stall (Youcef-Toumi 1985 ch. 2; SOURCES §1A).
 
 Total motor dissipation for a static tip force F (N) is ``P = F^T L F`` (W) with
 ``L = J diag(1/km_i²) J^T`` (W/N², (2.4)); km_i in Nm/sqrt(W). At fixed P the attainable forces
@@ -9,7 +9,7 @@ Serial vs parallel drive: with q = (theta1, theta2) the absolute angles of the t
 parallel drive (both motors on the base) actuates q directly, a serial drive actuates
 (theta1, phi = theta2 - theta1) with motor 2 at the elbow. Their Jacobians differ by the
 transmission ``J_serial = J_parallel K`` with ``K = [[1, 0], [1, 1]]``. The elbow angle of (2.8)
-is the *interior* angle ``pi - phi`` (0 folded, 180° straight; REFERENCE §3B-3).
+is the *interior* angle ``pi - phi`` (0 folded, 180° straight; SOURCES §3B-3).
 """
 from __future__ import annotations
 

@@ -18,8 +18,8 @@ LAB_Q = (0.0, np.radians(90.0))                                # KD §5.4 and §
 LAB_A_REQUIRED = 3.0                                           # m/s², KD §5.4
 LAB_MOTOR = sz.ActuatorMassModel(1.133, valid_range_nm=(0.2, 5.0))
 """Motor 2 mass implied by (2.32) (2.259 - 1.126 kg; '~1.1 kg' in the text), gearing 0.2-5 Nm."""
-LAB_QD_IM = (1.0, 0.0)   # relative rates of absolute link rates (1, 1) rad/s (REFERENCE §3A)
-LAB_RATE_LOCAL = 1.0     # |qd_i| <= 1 rad/s, relative (REFERENCE §3A)
+LAB_QD_IM = (1.0, 0.0)   # relative rates of absolute link rates (1, 1) rad/s (SOURCES §3A)
+LAB_RATE_LOCAL = 1.0     # |qd_i| <= 1 rad/s, relative (SOURCES §3A)
 YT_ELBOW_DEG = (35.0, 60.0, 90.0, 170.0)
 YT_POWER_W = 1000.0
 
@@ -92,7 +92,7 @@ def _yt_values() -> dict:
     ours = {"yt.lambda.parallel": (drives.lambda_m(np.radians(90.0))[0], "")}
     for angle in YT_ELBOW_DEG:
         ours[f"yt.lambda.serial{angle:.0f}"] = (drives.lambda_m(np.radians(angle))[1], "")
-    ours["yt.crossover"] = (np.degrees(drives.crossover()), "Joint range starts at 35°, 0.66° below it (REFERENCE §3B-3).")
+    ours["yt.crossover"] = (np.degrees(drives.crossover()), "Joint range starts at 35°, 0.66° below it (SOURCES §3B-3).")
     force, where = drives.weakest_force(YT_POWER_W, 0)
     ours["yt.fmax.1kw"] = (force, f"Reached at elbow {np.degrees(where):.2f}° (input links orthogonal).")
     return ours
@@ -111,7 +111,7 @@ def run_reproduce(out_dir: Path, seed_path: Path | None = None) -> list[seeds.Co
     summary = ", ".join(f"{n} {v}" for v, n in counts.items())
     markdown = (f"# Design analysis: seed vs ours\n\nSeed values from `{seed_path.name}`; {summary}. A value is "
                 f"reproduced when it is within one unit of the last printed digit. 'seed inconsistent' rows are those "
-                f"REFERENCE §3 shows cannot follow from the seed's own data; ours is printed with a note.\n\n"
+                f"SOURCES §3 shows cannot follow from the seed's own data; ours is printed with a note.\n\n"
                 + seeds.markdown_table(table))
     (out_dir / "design.md").write_text(markdown)
     report = Report(out_dir, "Design analysis: seed vs ours")

@@ -2,7 +2,7 @@
 
 Each row of the file (``rows:`` list) has ``id``, ``quantity``, ``unit``, ``seed_value``,
 ``resolution`` (the printed last digit, e.g. 0.1 for "24.4"), ``source`` (seed and section) and
-optionally ``seed_consistent: false`` with a ``note`` when REFERENCE §3 shows the seed value
+optionally ``seed_consistent: false`` with a ``note`` when SOURCES §3 shows the seed value
 cannot follow from the seed's own data. A value is *reproduced* when it is within one unit of
 the last printed digit, |ours - seed| <= resolution (plus 1e-9 relative for binary rounding of
 the decimals): the seeds both round and truncate (KD print 3.166 as 3.17 but 4.1256 as 4.12),

@@ -1,4 +1,4 @@
-"""Actuator sizing for a required isotropic acceleration (Kim & Desa §5; REFERENCE §1G).
+"""Actuator sizing for a required isotropic acceleration (Kim & Desa §5; SOURCES §1G).
 
 Case 1 (arm parameters independent of the actuators) is ``accel_sets.minimum_torques``.
 Case 2 is the fig. 7 loop: start with massless actuators, size them, put their mass on the arm,
