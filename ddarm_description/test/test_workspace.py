@@ -95,3 +95,78 @@ def test_every_tool_and_subcommand_answers_help():
             if done.returncode != 0 or "usage:" not in done.stdout:
                 failures.append((f"{tool.name} {sub}", done.stderr[-300:]))
     assert not failures, failures
+
+
+def _tracked_text_files() -> dict[str, str]:
+    """Every text file git tracks (binary files, with a NUL byte, are left out), path -> text."""
+    import subprocess
+    if not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout")
+    names = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
+    texts = {}
+    for name in filter(None, names.decode().split("\0")):
+        path = ROOT / name
+        if not path.is_file():
+            continue
+        data = path.read_bytes()
+        if b"\0" not in data:
+            texts[name] = data.decode("utf-8", errors="replace")
+    return texts
+
+
+# Assembled from pieces so that this file does not match itself.
+_OUTSIDE = [re.escape(p) for p in ("../" + "shared", "/work" + "/", "shared/" + "seeds",
+                                   "REFERENCE" + ".md", "ENVIRONMENT" + ".md")]
+_OUTSIDE.append(r"\bREFERENCE" + r"\s*§")     # the shared sheet's section ids
+_OUTSIDE.append(r"\bREFERENCE" + r"\s+\d[A-G]")  # ... also without the §
+_OUTSIDE_RE = re.compile("|".join(_OUTSIDE))
+
+
+def test_no_citation_leaves_the_repository():
+    """A user's clone has only the repository: no tracked file may cite a file outside it (the
+    reference sheet and the runtime facts live in docs/SOURCES.md and docs/RUNTIME_NOTES.md)."""
+    hits = []
+    for name, text in _tracked_text_files().items():
+        for m in _OUTSIDE_RE.finditer(text):  # the whole text: a citation may wrap a line
+            n = text.count("\n", 0, m.start()) + 1
+            hits.append(f"{name}:{n}: {text.splitlines()[n - 1].strip()[:120]}")
+    assert not hits, "\n".join(hits)
+
+
+def _github_slug(heading: str) -> str:
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def _headings(path: Path) -> tuple[set[str], set[str]]:
+    """(section ids, anchors) of a doc: ids are the leading '§1A.' / '§3B-12.' / '3.' of headings."""
+    ids, slugs = set(), set()
+    for line in path.read_text().splitlines():
+        m = re.match(r"#{1,6} (.+)", line)
+        if m:
+            slugs.add(_github_slug(m.group(1)))
+            sid = re.match(r"§?(\d[A-Z]?(?:-\d+)?)\. ", m.group(1))
+            if sid:
+                ids.add(sid.group(1))
+    return ids, slugs
+
+
+def test_every_cited_section_exists():
+    """Each 'SOURCES §<id>' (or 'SOURCES.md §<id>', 'RUNTIME_NOTES.md §<n>') cited anywhere names a
+    heading of that doc, and each link to a heading anchor of it finds one: no citation dangles."""
+    docs = {"SOURCES": ROOT / "docs/SOURCES.md", "RUNTIME_NOTES": ROOT / "docs/RUNTIME_NOTES.md"}
+    known = {key: _headings(path) for key, path in docs.items()}
+    assert {"1A", "1G", "2C", "3A", "3B-1", "3B-13", "3C-6", "4", "4-12"} <= known["SOURCES"][0]
+    cite = re.compile(r"\b(SOURCES|RUNTIME_NOTES)(?:\.md)?\]?\s*((?:§[\w-]+(?:\s*(?:,|;|and|or)\s*(?=§))?)+)")
+    link = re.compile(r"\b(SOURCES|RUNTIME_NOTES)\.md#([\w-]+)")
+    dangling, citations = [], 0
+    for name, text in _tracked_text_files().items():
+        for m in cite.finditer(text):  # the whole text: a citation may wrap a line
+            for sid in re.findall(r"§([\w-]+)", m.group(2)):
+                citations += 1
+                if sid.rstrip("-") not in known[m.group(1)][0]:
+                    dangling.append(f"{name}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(1)} §{sid}")
+        for m in link.finditer(text):
+            if m.group(2) not in known[m.group(1)][1]:
+                dangling.append(f"{name}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(1)}.md#{m.group(2)}")
+    assert not dangling, "\n".join(dangling)
+    assert citations > 0
