@@ -164,6 +164,7 @@ class CommanderNode(Node):
         self._goal: np.ndarray | None = None
         self._pending_ticks: list[int] = []
         self._last_tick = -1
+        self._last_clock_ns = -1
         self._next_progress_ns = 0
         self._done: bool | None = None
         self.published = 0
@@ -276,6 +277,16 @@ class CommanderNode(Node):
 
     def _on_clock(self, msg: ClockMsg) -> None:
         t = stamp_ns(msg.clock)
+        if t < self._last_clock_ns:
+            # /ddarm/sim/reset or a restarted simulator: the arm is back at its start, so the
+            # references start over from the configuration measured next, as at start-up
+            self.get_logger().warning(f"simulated time went back from {self._last_clock_ns * 1e-9:.3f} s to "
+                                      f"{t * 1e-9:.3f} s (simulator reset or restarted); holding the measured "
+                                      f"configuration again")
+            self._reference, self._profile, self._last_tick = None, None, -1
+            self._pending_start = self.params.start == "immediate"
+            self._torque_started = False
+        self._last_clock_ns = t
         if self._reference is None:
             self._pending_ticks.append(t)       # answered as soon as the first joint state is in
             return

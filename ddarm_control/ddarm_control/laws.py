@@ -206,6 +206,14 @@ class JointServo:
             self._enter(mode)
         return None
 
+    def restart_clock(self) -> None:
+        """Simulated time started over (a simulator reset): forget the measurement times, so the
+        next measurement is fresh although its stamp is earlier than the last one."""
+        self._last_stamp = None
+        self._last_fresh_t = None
+        self._stale = False
+        self.accel = AccelerationEstimator(self.params.accel_filter_time_s, self.params.period_s)
+
     def _enter(self, mode: Mode) -> None:
         self._mode = mode
         self._switch_pending = True

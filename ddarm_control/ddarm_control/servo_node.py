@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import re
 import sys
+import time
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -40,6 +41,8 @@ TORQUE_SOURCES = ("topic", "commander")
 _DEMAND_MODES = (Mode.TORQUE, Mode.OPEN_LOOP)
 READY_POLL_S = 0.05
 """Wall period of the start-up check that every input topic has a matched publisher."""
+WATCH_PERIOD_S = 1.0
+"""Wall period of the check that the simulator still talks (and of the status while it does not)."""
 
 
 @dataclass(frozen=True)
@@ -53,6 +56,10 @@ class ServoNodeParameters(ServoParameters):
                                                "/ddarm/commander/torque_references (waited for by stamp)",
                                   choices=TORQUE_SOURCES)
     status_period_s: float = declared(0.1, "s", "period of servo_status, simulated time", 0.001, 10.0)
+    simulator_timeout_s: float = declared(2.0, "s", "wall time without /clock or joint states after which the "
+                                                    "servo logs that it waits for the simulator and reports it "
+                                                    "in servo_status once a second", 0.0, 3600.0,
+                                          minimum_open=True)
     schedule_step_rad: float = declared(0.01, "rad", "re-evaluate the gain schedule G_ii(q) when a joint has "
                                                      "moved this far since the last evaluation (it costs about "
                                                      "half a period in Python; G_ii changes < 0.5 % per 0.01 "
@@ -85,31 +92,17 @@ class ServoNode(Node):
         self.errors = ThrottledErrors(self)
         self._period_ns = round(p.period_s * 1e9)
 
-        # per-stamp input buffers (ns -> value); the newest unanswered joint-state tick is answered
-        self._joint_states: dict[int, tuple[float, float, np.ndarray]] = {}
-        self._currents: dict[int, float] = {}
-        self._references: dict[int, tuple[float, float, float]] = {}
-        self._torques: dict[int, float] = {}
-        self._demands: dict[int, float] = {}
-        self._last_seen = {"phase_currents": None, "commander references": None, "torque estimates": None,
-                           "commander torque references": None}
-        self._latest_current_a = 0.0
-        self._latest_reference: tuple[float, float, float] | None = None
-        self._latest_torque_nm = 0.0
-        self._measurement: tuple[int, float, float, np.ndarray] | None = None   # last joint state
-        self._first_stamp: int | None = None
-        self._newest_state_ns = -1              # newest joint-state stamp received, answered or not
-        self._answered_ns = -1
-        self._sample_ns: int | None = None      # stamp of the last computed sample (decimation)
+        self._start_session()
         self._command_a = 0.0
         self._modelled_current_a = 0.0   # the request through the current loop's lag: the drive's current
         self._last_out = None
         self._topic_reference: float | None = None
         self._torque_demand_nm = 0.0
         self._names_cache: dict[tuple[str, ...], tuple[int, list[int]] | None] = {}
-        self._next_status_ns = 0
         self._scheduled_q: np.ndarray | None = None     # configuration of the last gain schedule
         self.answered = 0
+        self._heard_wall: float | None = None   # monotonic time of the simulator's last message
+        self._simulator_silent = False
 
         j = self.joint
         self.sub_joint_states = self.create_subscription(JointState, "/ddarm/joint_states", self._on_joint_states, QOS)
@@ -138,6 +131,55 @@ class ServoNode(Node):
         self.get_logger().info(f"{j} servo: mode {self.servo.mode.value}, period {p.period_s * 1e3:g} ms, "
                                f"references from {p.reference_source}; waiting for the simulator")
 
+    def _start_session(self) -> None:
+        """The tick state of one simulation run: at start, and again when simulated time goes back
+        (``/ddarm/sim/reset``, a restarted simulator), so the new run's ticks are answered."""
+        # per-stamp input buffers (ns -> value); the newest unanswered joint-state tick is answered
+        self._joint_states: dict[int, tuple[float, float, np.ndarray]] = {}
+        self._currents: dict[int, float] = {}
+        self._references: dict[int, tuple[float, float, float]] = {}
+        self._torques: dict[int, float] = {}
+        self._demands: dict[int, float] = {}
+        self._last_seen = {"phase_currents": None, "commander references": None, "torque estimates": None,
+                           "commander torque references": None}
+        self._latest_current_a = 0.0
+        self._latest_reference: tuple[float, float, float] | None = None
+        self._latest_torque_nm = 0.0
+        self._measurement: tuple[int, float, float, np.ndarray] | None = None   # last joint state
+        self._first_stamp: int | None = None
+        self._newest_state_ns = -1              # newest joint-state stamp received, answered or not
+        self._answered_ns = -1
+        self._sample_ns: int | None = None      # stamp of the last computed sample (decimation)
+        self._clock_ns = -1
+        self._next_status_ns = 0
+
+    def _heard_simulator(self, stamp_ns: int, newest_ns: int) -> None:
+        """Every message of the simulator: notes it is alive, and starts over when time went back."""
+        self._heard_wall = time.monotonic()
+        if self._simulator_silent:
+            self._simulator_silent = False
+            self.get_logger().info(f"{self.joint}: the simulator is back (t = {stamp_ns * 1e-9:.3f} s)")
+        if stamp_ns < newest_ns:
+            self.get_logger().warning(f"{self.joint}: simulated time went back from {newest_ns * 1e-9:.3f} s to "
+                                      f"{stamp_ns * 1e-9:.3f} s (simulator reset or restarted); starting over")
+            self._start_session()
+            self.servo.restart_clock()
+
+    def _watch_simulator(self) -> None:
+        """Wall-clock watch: while the simulator is silent the servo has nothing to answer; it says
+        so once, and its status says so every second (there is no simulated time to stamp it with)."""
+        if self._heard_wall is None:
+            return
+        quiet_s = time.monotonic() - self._heard_wall
+        if quiet_s < self.params.simulator_timeout_s:
+            return
+        if not self._simulator_silent:
+            self._simulator_silent = True
+            self.get_logger().warning(f"{self.joint}: no /clock or joint states for "
+                                      f"{self.params.simulator_timeout_s:g} s: the simulator is gone or paused; "
+                                      f"waiting for it")
+        self._publish_status(self._clock_ns, waiting_s=quiet_s)
+
     # ---------------------------------------------------------------- start-up
     def _check_ready(self) -> None:
         missing = [s.topic_name for s in (self.sub_joint_states, self.sub_currents)
@@ -154,6 +196,7 @@ class ServoNode(Node):
         self.destroy_timer(self._ready_timer)
         self.pub_stamped = self.create_publisher(JointState, f"/ddarm/{self.joint}/current_command/stamped", QOS)
         self.pub_float = self.create_publisher(Float64, f"/ddarm/{self.joint}/current_command", QOS)
+        self.create_timer(WATCH_PERIOD_S, self._watch_simulator, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"{self.joint} servo ready")
 
     # ---------------------------------------------------------------- parameters
@@ -191,6 +234,7 @@ class ServoNode(Node):
 
     def _on_joint_states(self, msg: JointState) -> None:
         k = stamp_ns(msg.header.stamp)
+        self._heard_simulator(k, self._newest_state_ns)
         idx = self._index(msg.name)
         n = len(msg.name)
         valid = idx is not None and len(msg.position) == n and len(msg.velocity) == n
@@ -294,6 +338,8 @@ class ServoNode(Node):
 
     def _on_clock(self, msg: ClockMsg) -> None:
         t = stamp_ns(msg.clock)
+        self._heard_simulator(t, self._clock_ns)
+        self._clock_ns = t
         if t >= self._next_status_ns:
             self._next_status_ns = t + round(self.params.status_period_s * 1e9)
             self._publish_status(t)
@@ -337,7 +383,10 @@ class ServoNode(Node):
             return
         reference = self._latest_reference
         if self.params.reference_source == "commander":
-            ok, reference = self._input("commander references", self._references, k, self._latest_reference)
+            # references that stopped (a commander gone) leave the joint at the last reference
+            # position, at rest: its velocity and acceleration would drive it on
+            held = None if reference is None else (reference[0], 0.0, 0.0)
+            ok, reference = self._input("commander references", self._references, k, held)
             if not ok:
                 return
         demand = self._torque_demand_nm
@@ -439,15 +488,19 @@ class ServoNode(Node):
         self.pub_state.publish(self._m_state)
         self.answered += 1
 
-    def _publish_status(self, t: int) -> None:
+    def _publish_status(self, t: int, waiting_s: float | None = None) -> None:
+        """``waiting_s``: wall seconds the simulator has been silent (None: it talks)."""
         out = self._last_out
         stale = bool(out and out.stale)
         saturated = bool(out and out.saturated)
         level = (DiagnosticStatus.ERROR if stale else
-                 DiagnosticStatus.WARN if saturated or self.errors.total else DiagnosticStatus.OK)
+                 DiagnosticStatus.WARN if saturated or self.errors.total or waiting_s is not None
+                 else DiagnosticStatus.OK)
         words = [w for w, on in (("stale joint state", stale), ("saturated", saturated)) if on]
+        if waiting_s is not None:
+            words.insert(0, f"waiting for the simulator (silent for {waiting_s:.0f} s)")
         msg = DiagnosticArray()
-        msg.header.stamp = to_stamp(t)
+        msg.header.stamp = to_stamp(max(t, 0))
         values = [("mode", self.servo.mode.value), ("reference_source", self.params.reference_source),
                   ("error", f"{out.error:.6g}" if out else "nan"), ("saturated", str(saturated)),
                   ("stale", str(stale)), ("current_command_a", f"{self._command_a:.6g}"),

@@ -165,14 +165,16 @@ class FakeSim:
     ``references(t)``, if given, returns per-joint (position, velocity, acceleration) arrays
     published as /ddarm/commander/references stamped t_k. ``torque_references(k)``, if given,
     returns the per-joint torque demand (Nm) published as /ddarm/commander/torque_references
-    stamped t_k (None: nothing published that tick).
+    stamped t_k (None: nothing published that tick); ``torque_estimates(k)`` likewise the
+    per-joint estimates on /ddarm/torque_estimates, as the estimator publishes them.
     """
 
     def __init__(self, graph: RosSide, joints: list[str], *,
                  references: Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None,
                  sensors: SensorOptions = SensorOptions(False, False, False), timeout_s: float = 5.0,
                  await_references: bool = False,
-                 torque_references: Callable[[int], np.ndarray | None] | None = None):
+                 torque_references: Callable[[int], np.ndarray | None] | None = None,
+                 torque_estimates: Callable[[int], np.ndarray | None] | None = None):
         from ddarm_control.laws import JointServo
         from ddarm_control.params import ServoParameters
         self.g = graph
@@ -201,6 +203,9 @@ class FakeSim:
         self.torque_references = torque_references
         self.pub_torque_refs = (n.create_publisher(JointState, "/ddarm/commander/torque_references", STAMPED_INPUT_QOS)
                                 if torque_references is not None else None)
+        self.torque_estimates = torque_estimates
+        self.pub_estimates = (n.create_publisher(JointState, "/ddarm/torque_estimates", STAMPED_INPUT_QOS)
+                              if torque_estimates is not None else None)
         for j in self.names:
             n.create_subscription(JointState, f"/ddarm/{j}/current_command/stamped",
                                   lambda m, j=j: self._on_command(j, m), QOS)
@@ -243,6 +248,10 @@ class FakeSim:
                                      and self.pub_clock.get_subscription_count()
                                      and self.pub_js.get_subscription_count(), DISCOVERY_TIMEOUT_S)
 
+    def restart(self) -> None:
+        """Simulated time starts over at tick 0 (as /ddarm/sim/reset does); the plants stay put."""
+        self.k = 0
+
     def step(self, ticks: int = 1) -> None:
         for _ in range(ticks):
             self._tick()
@@ -272,8 +281,9 @@ class FakeSim:
             pc.header.stamp = stamp
             if self.phase_hook is None or self.phase_hook(k, pc):
                 self.pub_pc[j].publish(pc)
-        if self.references is not None:
-            r, rd, rdd = self.references(t * 1e-9)
+        references = None if self.references is None else self.references(t * 1e-9)
+        if references is not None:
+            r, rd, rdd = references
             m = JointState(name=self.names, position=list(map(float, r)), velocity=list(map(float, rd)),
                            effort=list(map(float, rdd)))
             m.header.stamp = stamp
@@ -283,6 +293,11 @@ class FakeSim:
             m = JointState(name=self.names, effort=list(map(float, demand)))
             m.header.stamp = stamp
             self.pub_torque_refs.publish(m)
+        estimate = None if self.torque_estimates is None else self.torque_estimates(k)
+        if estimate is not None:
+            m = JointState(name=self.names, effort=list(map(float, estimate)))
+            m.header.stamp = stamp
+            self.pub_estimates.publish(m)
         if not self.g.spin_until(lambda: tick.answered >= self.expected and (
                 not self.await_references or t in self.received_references), self.timeout_s):
             self.timeouts += 1

@@ -74,6 +74,23 @@ def test_sine_starts_immediately_and_matches_the_profile(graph, commander):
             np.testing.assert_allclose(g, w, atol=1e-12)   # same arithmetic: exact to rounding
 
 
+def test_simulated_time_going_back_starts_the_references_over(graph, commander):
+    """After /ddarm/sim/reset the commander answers the new run's ticks (it used to wait for
+    stamps later than the old run's last one) and starts its profile again from the measurement."""
+    sim = commander_sim(graph)
+    p = commander(profile="sine", start="immediate", amplitude="[0.0, 0.05, 0.0]", frequency_hz=2.0, duration_s=1.0)
+    sim.wait_ready()
+    sim.step(60)
+    sim.restart()
+    sim.received_references.clear()
+    sim.step(40)
+    assert sorted(sim.received_references) == [k * 1_000_000 for k in range(40)]
+    assert "simulated time went back from 0.059 s to 0.000 s" in p.text()
+    expected = SineProfile(sim.q0, [0.0, 0.05, 0.0], 2.0, 1.0)
+    for k in (0, 17, 39):
+        np.testing.assert_allclose(refs(sim, k)[0], expected.sample(k * TICK)[0], atol=1e-12)
+
+
 def test_a_late_reader_gets_the_references_it_missed(graph, commander):
     """The references are transient local (STAMPED_INPUT_QOS): a servo whose reader matches the
     commander's writer only after some ticks (discovery under load) still receives every reference

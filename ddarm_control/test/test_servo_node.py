@@ -2,9 +2,13 @@
 from __future__ import annotations
 
 import math
+import os
+import time
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from control_graph_kit import FakeSim, RosSide, reserved_domain, servo_process
@@ -140,6 +144,18 @@ def test_every_bad_input_is_logged_and_the_servo_keeps_answering(graph, servo):
     pub = graph.node.create_publisher(Float64, "/ddarm/joint2/reference", QOS)
     pub_t = graph.node.create_publisher(Float64, "/ddarm/joint2/torque_reference", QOS)
     assert graph.spin_until(lambda: pub.get_subscription_count() and pub_t.get_subscription_count(), 30.0)
+    # our writers matching the servo's readers does not mean its readers have matched our writers
+    # (a volatile message sent in between is lost): a good reference the servo is seen to use first
+    states = []
+    graph.node.create_subscription(JointState, "/ddarm/joint2/servo_state", lambda m: states.append(m.position[0]),
+                                   QOS)
+    good = sim.q0[J2] + 2.0e-4
+
+    def heard() -> bool:
+        pub.publish(Float64(data=good))
+        sim.step(1)
+        return bool(states) and states[-1] == pytest.approx(good, abs=1e-12)
+    assert graph.spin_until(heard, 10.0)
     for v in (math.nan, math.inf, -100.0):
         pub.publish(Float64(data=v))
     pub_t.publish(Float64(data=math.inf))
@@ -154,7 +170,7 @@ def test_every_bad_input_is_logged_and_the_servo_keeps_answering(graph, servo):
     assert "refused /ddarm/joint2/torque_reference inf Nm" in log
     # the graph kept running: every tick was answered at once (no lockstep timeout), stamped like its state
     stamps = [a.stamp_ns // 1_000_000 for a in sim.answers["joint2"]]
-    assert stamps == list(range(80)) and sim.timeouts == 0
+    assert stamps == list(range(sim.k)) and sim.timeouts == 0
     assert p.proc.poll() is None
     _, a, _ = sim.series("joint2")
     assert abs(a[-1] - sim.q0[J2]) < 1e-3, "the last good reference was kept throughout"
@@ -205,6 +221,84 @@ def test_stale_joint_states_put_the_joint_in_hold(graph, servo):
     assert graph.get_parameter(NODE, "mode") == "hold", "the forced hold shows in the mode parameter"
     assert "mode position -> hold (joint state stale)" in p.text()
     assert graph.set_parameter(NODE, "mode", "position") == (True, ""), "fresh again: servoing is accepted"
+
+
+def test_a_commander_gone_leaves_the_joint_at_its_last_reference_at_rest(graph, servo):
+    """References that stop mid-move (commander killed) are held as the last position with zero
+    velocity and acceleration. Before, the last reference's velocity stayed in the law, so the PV
+    loop settled where K_p e = K_v ṙ: 2.2 mrad past the last reference for 0.2 rad/s."""
+    sim = None
+    speed, stop_s = 0.2, 0.1
+
+    def fn(t):
+        return sim.q0[J2] + speed * min(t, stop_s), speed, 0.0
+    sim = FakeSim(graph, ["joint2"], references=lambda t: refs(fn)(t) if t < stop_s else None, timeout_s=0.3)
+    p = servo(mode="position", reference_source="commander", stale_periods=5)
+    sim.wait_ready()
+    sim.step(600)
+    last_reference = sim.q0[J2] + speed * (stop_s - 0.001)
+    _, a, _ = sim.series("joint2")
+    # the hold settles like the step response (CONTROL.md §2: settling in tens of ms); 0.1 mrad is
+    # a twentieth of the old offset and well above the ideal plant's residual motion after 0.5 s
+    assert abs(a[-1] - last_reference) < 1.0e-4, (a[-1], last_reference)
+    assert "no commander references stamped 105000000 ns" in p.text()
+    answered = [x.stamp_ns // 1_000_000 for x in sim.answers["joint2"]]
+    assert answered[-1] == 599 and sim.timeouts <= 6, "only the stale_periods wait, then every tick"
+
+
+def test_torque_mode_without_estimates_falls_back_to_hold(graph, servo):
+    """Estimator gone: after stale_periods without estimates the torque servo holds its position
+    (a frozen estimate would leave the torque loop integrating a constant error)."""
+    sim = FakeSim(graph, ["joint2"], torque_estimates=lambda k: [0.0, 1.0, 0.0] if k < 50 else None, timeout_s=0.3)
+    p = servo(mode="torque", reference_source="topic", torque_source="topic", stale_periods=5)
+    sim.wait_ready()
+    sim.step(250)
+    assert graph.get_parameter(NODE, "mode") == "hold"
+    assert "torque mode without torque estimates; holding" in p.text()
+    _, a, _ = sim.series("joint2")
+    # the hold (PVA about the position at entry, tick ~56) keeps the joint within 1 mrad of where
+    # it was, and it is at rest (< 10 mrad/s) at the end
+    assert np.max(np.abs(a[60:] - a[60])) < 1.0e-3 and abs(a[-1] - a[-2]) < 1.0e-5, "held"
+
+
+def _cpu_s(pid: int) -> float:
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def test_a_simulator_gone_leaves_the_servo_waiting_quietly_and_saying_so(graph, servo):
+    sim = FakeSim(graph, ["joint2"])
+    p = servo(mode="position", reference_source="topic", simulator_timeout_s=1.0)
+    statuses = []
+    graph.node.create_subscription(DiagnosticArray, "/ddarm/joint2/servo_status", statuses.append, QOS)
+    sim.wait_ready()
+    sim.step(50)
+    graph.spin_until(lambda: False, 1.5)
+    cpu_before, wall_before = _cpu_s(p.proc.pid), time.monotonic()
+    graph.spin_until(lambda: False, 2.0)
+    cpu = (_cpu_s(p.proc.pid) - cpu_before) / (time.monotonic() - wall_before)
+    assert cpu < 0.05, f"the servo used {cpu:.0%} of a core while it waited"
+    assert "no /clock or joint states for 1 s: the simulator is gone or paused; waiting for it" in p.text()
+    waiting = [s.status[0] for s in statuses if s.status[0].message.startswith("waiting for the simulator")]
+    assert len(waiting) >= 2 and waiting[-1].level == DiagnosticStatus.WARN, "said once a second in the status"
+    sim.step(20)
+    assert [a.stamp_ns // 1_000_000 for a in sim.answers["joint2"]] == list(range(70))
+    assert "the simulator is back (t = 0.050 s)" in p.text()
+
+
+def test_simulated_time_going_back_starts_the_servo_over(graph, servo):
+    """/ddarm/sim/reset (or a restarted simulator) starts time at 0 again: the servo answers the
+    new run's ticks instead of waiting for stamps later than the old run's last one."""
+    sim = FakeSim(graph, ["joint2"])
+    p = servo(mode="position", reference_source="topic")
+    sim.wait_ready()
+    sim.step(50)
+    sim.restart()
+    sim.step(30)
+    stamps = [a.stamp_ns // 1_000_000 for a in sim.answers["joint2"]]
+    assert stamps == list(range(50)) + list(range(30)) and sim.timeouts == 0
+    assert "simulated time went back from 0.049 s to 0.000 s" in p.text()
 
 
 def test_stops_cleanly_on_sigint(graph, tmp_path):

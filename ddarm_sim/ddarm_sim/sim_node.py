@@ -152,7 +152,14 @@ class SimNode(Node):
         verdict = self.gate.offer(joint, _ns(msg.header.stamp), value)
         if verdict is Offer.ACCEPTED:
             self.latest[i] = value
-            self.faults_extra[i] &= ~FAULT_COMMAND_TIMEOUT
+            if self.faults_extra[i] & FAULT_COMMAND_TIMEOUT:
+                self.faults_extra[i] &= ~FAULT_COMMAND_TIMEOUT
+                self._update_enabled()
+                self.get_logger().info(f"{joint}: its servo answers tick {self.gate.stamp_ns} ns; drive enabled, "
+                                       f"brake released")
+        elif verdict is Offer.REJOINED:
+            self.get_logger().info(f"{joint}: its servo answers again (tick {_ns(msg.header.stamp)} ns); lockstep "
+                                   f"waits for it from tick {self.gate.stamp_ns} ns on")
         elif verdict is Offer.FUTURE:
             self.rejected[i] += 1
             self._log_throttled(f"future{i}", f"{joint}: rejected command stamped {_ns(msg.header.stamp)} ns, "
@@ -202,7 +209,9 @@ class SimNode(Node):
         return res
 
     def _update_enabled(self) -> None:
-        self.sim.set_enabled([e and not (f & FAULT_WATCHDOG) for e, f in zip(self.enabled, self.faults_extra)])
+        # a drive without a command stream opens its bridge, and its spring-applied brake engages
+        stopped = FAULT_WATCHDOG | FAULT_COMMAND_TIMEOUT
+        self.sim.set_enabled([e and not (f & stopped) for e, f in zip(self.enabled, self.faults_extra)])
 
     # ---------------------------------------------------------------- outputs
     def _messages(self) -> None:
@@ -347,13 +356,17 @@ class SimNode(Node):
         while not self.gate.ready() and rclpy.ok():
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
-                for joint in sorted(self.gate.give_up()):
+                lost = sorted(self.gate.give_up())
+                for joint in lost:
                     i = JOINTS.index(joint)
                     self.timeouts[i] += 1
                     self.faults_extra[i] |= FAULT_COMMAND_TIMEOUT
+                    self.gate.commands[joint] = 0.0
                     self.get_logger().error(f"{joint}: no command stamped {self.gate.stamp_ns} ns within "
-                                            f"{self.params.lockstep_timeout_s:g} s; holding its last command "
-                                            f"{self.gate.commands[joint]:g} A and no longer waiting for it")
+                                            f"{self.params.lockstep_timeout_s:g} s; drive disabled, brake engaged, "
+                                            f"no longer waiting for it (until its servo answers again)")
+                if lost:
+                    self._update_enabled()
                 break
             executor.spin_once(timeout_sec=min(remaining, 0.05))
         self._apply_watchdog(time.monotonic())

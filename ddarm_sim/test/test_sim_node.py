@@ -14,6 +14,7 @@ from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from sim_testutil import Domain, responder_command, sim_command, start, stop, wait_exit, wait_for_line
@@ -79,16 +80,57 @@ def test_other_seed_gives_other_noise(domain, tmp_path):
     assert not np.array_equal(a[:, 4:], b[:, 4:])
 
 
-def test_missing_servo_times_out_and_the_run_goes_on(domain, tmp_path):
-    """A servo that stops answering: logged fault, it holds its last command, no hang."""
-    out = tmp_path / "r.npy"
+def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_path):
+    """kill -9 of joint 2's servo: at the first tick after lockstep_timeout_s its bridge opens and
+    the brake holds the joint (before, the drive kept the last current and the joint ran off, e.g.
+    1.571 -> 2.43 rad in 12 s); /ddarm/sim/status says COMMAND_TIMEOUT and brake engaged. A new
+    servo for joint 2 is waited for again and drives the joint on; the others never stopped."""
     sim_log = tmp_path / "sim.log"
-    sim = start(sim_command(duration_s=0.3, lockstep_timeout_s=0.2), domain.env(), sim_log)
-    responder = start(responder_command(out, duration_ticks=300, answer_limit=100), domain.env(), tmp_path / "r.log")
-    assert wait_exit(sim, 60) == 0
-    stop(responder)
+    ticks = 12000
+    sim = start(sim_command(duration_s=ticks / 1000.0, lockstep_timeout_s=0.3), domain.env(), sim_log)
+    others = start(responder_command(tmp_path / "others.npy", joints=("joint1", "joint3"), duration_ticks=ticks),
+                   domain.env(), tmp_path / "others.log")
+    dying = start(responder_command(tmp_path / "dying.npy", joints=("joint2",)), domain.env(), tmp_path / "dying.log")
+    rclpy.init(domain_id=domain.id)
+    node = Node("status_listener")
+    status = []
+    node.create_subscription(DiagnosticArray, "/ddarm/sim/status",
+                             lambda m: status.append({s.name: s for s in m.status}), QOS)
+    reborn = None
+    try:
+        wait_for_line(sim_log, "ddarm.sim]: sim running", 60)
+        time.sleep(0.3)
+        dying.kill()                                                     # no clean stop: SIGKILL
+        wait_for_line(sim_log, "joint2: no command stamped", 60)
+        end = time.monotonic() + 30
+        while time.monotonic() < end and not any(
+                "COMMAND_TIMEOUT" in s["ddarm/sim/joint2"].message for s in status):
+            rclpy.spin_once(node, timeout_sec=0.1)
+        reborn = start(responder_command(tmp_path / "reborn.npy", joints=("joint2",)), domain.env(),
+                       tmp_path / "reborn.log")
+        wait_for_line(sim_log, "joint2: its servo answers tick", 60)
+        assert wait_exit(sim, 300) == 0
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+        for p in (dying, reborn):
+            if p is not None:
+                stop(p)
+    wait_exit(others, 30)
     log = sim_log.read_text()
-    assert "no command stamped 100000000 ns" in log and "holding its last command" in log
+    timed_out = {s["ddarm/sim/joint2"].message: {v.key: v.value for v in s["ddarm/sim/joint2"].values}
+                 for s in status if "COMMAND_TIMEOUT" in s["ddarm/sim/joint2"].message}
+    assert timed_out and all(v["brake_engaged"] == "True" and v["enabled"] == "False" for v in timed_out.values())
+    lost = int(re.search(r"joint2: no command stamped (\d+) ns", log).group(1)) // 1_000_000
+    back = int(re.search(r"joint2: its servo answers tick (\d+) ns", log).group(1)) // 1_000_000
+    q2 = np.degrees(np.load(tmp_path / "others.npy")[:, 2])
+    assert len(q2) == ticks, "the other joints' ticks all ran"
+    # the brake catches the moving joint and, once its lining's ringing with the arm's inertia has
+    # died out (0.3 s), holds it to 0.01° (two resolver counts); before the fix it kept
+    # accelerating on the held current
+    assert lost + 300 < back and np.ptp(q2[lost + 300:back]) < 0.01, (lost, back, np.ptp(q2[lost + 300:back]))
+    # servoed again: the responder's PD takes it to its own rest (4° on, its gravity offset) and holds it
+    assert abs(q2[-1] - q2[back]) > 1.0 and np.ptp(q2[-1000:]) < 0.05, (q2[back], q2[-1])
 
 
 def _set_parameter(node, name, value, kind):
