@@ -3,8 +3,11 @@
 # $DDARM_RUN_DIR (default runs/current): the simulator, the three servos, the torque estimator and
 # the recorder when they are installed, and the commander. Then wait (over DDS, no fixed sleep)
 # until every node is up and report readiness; on failure stop what was started and exit 1.
+# The servos start in DDARM_SERVO_MODE (default position_accel) following the commander, which holds
+# the configuration it measures first: the arm holds where it is. DDARM_SERVO_MODE=passive leaves
+# every joint unservoed (the arm sags onto its stops under gravity).
 # ROS parameters per node: DDARM_SIM_ARGS, DDARM_SERVO_ARGS, DDARM_COMMANDER_ARGS, DDARM_RECORDER_ARGS
-# (words of "-p name:=value" pairs). DDARM_RECORD=0 / DDARM_ESTIMATOR=0 leave the recorder / estimator out. DDARM_READY_TIMEOUT_S
+# (words of "-p name:=value" pairs; a mode in DDARM_SERVO_ARGS wins over DDARM_SERVO_MODE). DDARM_RECORD=0 / DDARM_ESTIMATOR=0 leave the recorder / estimator out. DDARM_READY_TIMEOUT_S
 # (default 60). Stop with scripts/stop.sh (same DDARM_RUN_DIR).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -38,7 +41,7 @@ fi
 # shellcheck disable=SC2086
 bash "$root/scripts/start_sim.sh" --ros-args "${sim_args[@]}" ${DDARM_SIM_ARGS:-}
 # shellcheck disable=SC2086
-bash "$root/scripts/start_servos.sh" ${DDARM_SERVO_ARGS:-}
+bash "$root/scripts/start_servos.sh" -p "mode:=${DDARM_SERVO_MODE:-position_accel}" ${DDARM_SERVO_ARGS:-}
 for j in "${joints[@]}"; do publishers+=("/ddarm/$j/current_command/stamped"); done
 if [ $estimating = 1 ]; then
   "$root/install/ddarm_torque_estimator/lib/ddarm_torque_estimator/estimator_node" --ros-args \

@@ -319,8 +319,11 @@ class ServoNode(Node):
                                            f"{self._topic_reference!r} rad", throttle=False)
             return
         if self.params.reference_source != "topic":
-            self.get_logger().warning(f"/ddarm/{self.joint}/reference {value:g} rad stored, but it is not used while "
-                                      f"reference_source is {self.params.reference_source!r}")
+            self.get_logger().warning(
+                f"/ddarm/{self.joint}/reference {value:g} rad stored, but not used while reference_source is "
+                f"{self.params.reference_source!r}: for a move publish the goal /ddarm/{self.joint}/goal "
+                f"(std_msgs/Float64, rad) to the commander, or steer this servo directly after `ros2 param set "
+                f"{self.get_fully_qualified_name()} reference_source topic`")
         self._topic_reference = value
 
     def _on_torque_reference(self, msg: Float64) -> None:

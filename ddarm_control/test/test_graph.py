@@ -2,7 +2,9 @@
 lockstep, brought up by scripts/bringup.sh and stopped by scripts/stop.sh."""
 from __future__ import annotations
 
+import re
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -80,3 +82,40 @@ def test_pva_steps_faster_and_better_damped_than_pv(tmp_path):
     assert pva.settling_s <= 0.7 * pv.settling_s, metrics
     assert pva.overshoot_fraction <= 0.5 * pv.overshoot_fraction, metrics
     assert pva.delay_s <= pv.delay_s, metrics
+
+
+def readme_goal_snippet() -> str:
+    """The README's Python goal command (so the README's first-contact path stays true)."""
+    text = (ROOT / "README.md").read_text()
+    code = re.search(r'the same goal from Python: `python -c "(.+?)"`', text, re.S).group(1)
+    return " ".join(code.split())
+
+
+def test_bringup_holds_the_arm_and_a_goal_moves_a_joint(tmp_path):
+    """Bring-up with its defaults: the arm holds (it used to start passive and sag, joint 2 from
+    1.571 to 0.349 rad); the README's goal command then moves joint 2 to 1.8 rad."""
+    run_dir = tmp_path / "graph"
+    env = dict(ros_env(DOMAIN), DDARM_RUN_DIR=str(run_dir), DDARM_RECORD="0", DDARM_ESTIMATOR="0")
+    side = RosSide(DOMAIN)
+    q2: dict[int, float] = {}
+    side.node.create_subscription(JointState, "/ddarm/sim/true_joint_states",
+                                  lambda m: q2.__setitem__(stamp_ns(m.header.stamp), m.position[1]), QOS)
+    start = nominal_configuration(load_arm("mit_3dof"))[1]
+    try:
+        up = subprocess.run(["bash", str(ROOT / "scripts/bringup.sh")], env=env, capture_output=True, text=True,
+                            timeout=120)
+        assert up.returncode == 0, up.stdout + up.stderr
+        assert side.spin_until(lambda: len(q2) > 1000, 120.0), len(q2)
+        # held: PVA keeps joint 2 within 0.5 mrad of where it started over the first second
+        held = np.array([q2[k] for k in sorted(q2) if k <= 1_000_000_000])
+        assert np.max(np.abs(held - start)) < 5e-4, np.max(np.abs(held - start))
+        goal = subprocess.run([sys.executable, "-c", readme_goal_snippet()], env=env, capture_output=True,
+                              text=True, timeout=60)
+        assert goal.returncode == 0, goal.stderr
+        assert side.spin_until(lambda: abs(q2[max(q2)] - 1.8) < 2e-3, 120.0), q2[max(q2)]
+    finally:
+        down = subprocess.run(["bash", str(ROOT / "scripts/stop.sh")], env=env, capture_output=True, text=True,
+                              timeout=60)
+        side.close()
+    assert down.returncode == 0, down.stdout + down.stderr
+    assert "goal [" in (run_dir / "commander.log").read_text()
