@@ -29,7 +29,9 @@ class SimNodeParameters:
     startup_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. /ddarm/recorder) "
                                                   "that must be subscribed to every simulator topic and to "
                                                   "every /ddarm topic published in the graph before tick 0 "
-                                                  "(a recorder of everything)")
+                                                  "(a recorder of everything); one that reports its readers' "
+                                                  "matches on <node>/subscriptions must have matched every "
+                                                  "publisher")
     startup_sensor_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. "
                                                          "/ddarm/estimator) that must be subscribed to "
                                                          "/ddarm/joint_states and every phase_currents topic "

@@ -18,7 +18,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
@@ -32,6 +32,7 @@ from .parameters import JOINTS, SimNodeParameters
 from .simulation import SimConfig, Simulation
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PHASES = ["phase_a", "phase_b", "phase_c"]
 FAULT_COMMAND_TIMEOUT = 4
 FAULT_WATCHDOG = 8
@@ -71,6 +72,7 @@ class SimNode(Node):
         self.timeouts = [0] * len(JOINTS)
         self.enabled = [True] * len(JOINTS)
         self._last_log: dict[str, float] = {}
+        self._match_reports: dict[str, dict[str, int]] = {}   # listener report topic -> topic -> publishers
         self._tick_wall = np.zeros(1 << 16)      # wall time of each lockstep tick (ring), for the log
         self.finished = False
         self._apply(p)
@@ -304,8 +306,10 @@ class SimNode(Node):
                          for i in self.get_subscriptions_info_by_topic("/ddarm/joint_states")}
             # a recorder must also hear every other node's topic from tick 0 (the servos' commands,
             # the commander's references, the estimates), not only from its next graph scan
+            reports = {f"{n}/subscriptions" for n in self.params.startup_listeners}
+            everything = [t for t in self._all_topics() + self._published_graph_topics() if t not in reports]
             absent = [n for n in self.params.startup_listeners
-                      if not self._listens_to(n, self._all_topics() + self._published_graph_topics())]
+                      if not (self._listens_to(n, everything) and self._has_matched(n, everything))]
             absent += [n for n in self.params.startup_sensor_listeners
                        if not self._listens_to(n, [self.pub_joints.topic_name]
                                                + [pub.topic_name for pub in self.pub_currents])]
@@ -322,13 +326,32 @@ class SimNode(Node):
             executor.spin_once(timeout_sec=0.05)
 
     def _all_topics(self) -> list[str]:
-        return [pub.topic_name for pub in (self.pub_clock, self.pub_joints, self.pub_truth, self.pub_drive,
-                                           self.pub_status, *self.pub_currents)]
+        """Every topic this node publishes on (not rosout, parameter events or its services')."""
+        return sorted({pub.topic_name for pub in self.publishers
+                       if pub.topic_name == "/clock" or pub.topic_name.startswith("/ddarm/")})
 
     def _published_graph_topics(self) -> list[str]:
         """Topics under /ddarm with a publisher somewhere in the graph now."""
         return [name for name, _ in self.get_topic_names_and_types()
                 if name.startswith("/ddarm/") and self.count_publishers(name) > 0]
+
+    def _has_matched(self, node: str, topics: list[str]) -> bool:
+        """A listener that reports its readers' matches (the recorder: ``<node>/subscriptions``)
+        has matched every publisher of every topic; one that does not is taken at the graph's word."""
+        report_topic = f"{node}/subscriptions"
+        if not self.get_publishers_info_by_topic(report_topic):
+            return True
+        if report_topic not in self._match_reports:
+            self._match_reports[report_topic] = {}
+            self.create_subscription(DiagnosticArray, report_topic,
+                                     lambda m, t=report_topic: self._on_match_report(t, m), LATCHED_QOS)
+            return False
+        matched = self._match_reports[report_topic]
+        return all(matched.get(topic, 0) >= self.count_publishers(topic) for topic in topics)
+
+    def _on_match_report(self, topic: str, msg: DiagnosticArray) -> None:
+        self._match_reports[topic] = {v.key: int(v.value) for s in msg.status for v in s.values
+                                      if v.value.isdigit()}
 
     def _listens_to(self, node: str, topics: list[str]) -> bool:
         namespace, _, name = node.rpartition("/")

@@ -14,14 +14,15 @@ from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
-from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from sim_testutil import Domain, responder_command, sim_command, start, stop, wait_exit, wait_for_line
 from std_msgs.msg import Float64
 
 pytestmark = pytest.mark.integration
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 @pytest.fixture
@@ -234,12 +235,15 @@ def _all_sim_topics():
     from diagnostic_msgs.msg import DiagnosticArray
     from rosgraph_msgs.msg import Clock
     return SENSOR_TOPICS + [("/clock", Clock), ("/ddarm/sim/true_joint_states", JointState),
-                            ("/ddarm/sim/drive_status", JointState), ("/ddarm/sim/status", DiagnosticArray)]
+                            ("/ddarm/sim/drive_status", JointState), ("/ddarm/sim/status", DiagnosticArray),
+                            ("/ddarm/sim/real_time_factor", Float64)]
 
 
-def _start_waits_for(domain, tmp_path, parameter, first, then):
+def _start_waits_for(domain, tmp_path, parameter, first, then, report=False):
     """The sim with ``parameter`` naming /ddarm/listener: no tick while the listener subscribes only
-    ``first``; once it subscribes ``then`` too, the run starts and the listener gets tick 0."""
+    ``first``; once it subscribes ``then`` too, the run starts and the listener gets tick 0. With
+    ``report`` the listener also reports its readers' matched publishers as the recorder does
+    (/ddarm/listener/subscriptions): zero for every topic at first, the true counts with ``then``."""
     sim = start(sim_command(duration_s=0.05, **{parameter: "[/ddarm/listener]"}), domain.env(), tmp_path / "sim.log")
     responder = start(responder_command(tmp_path / "r.npy", duration_ticks=50), domain.env(), tmp_path / "r.log")
     rclpy.init(domain_id=domain.id)
@@ -250,22 +254,38 @@ def _start_waits_for(domain, tmp_path, parameter, first, then):
         observer.create_subscription(Clock, "/clock", clocks.append, QOS)
 
         def subscribe(topic, kind):
-            listener.create_subscription(kind, topic, (lambda m: stamps.append(m.header.stamp))
-                                         if topic == "/ddarm/joint_states" else (lambda m: None), QOS)
+            return listener.create_subscription(kind, topic, (lambda m: stamps.append(m.header.stamp))
+                                                if topic == "/ddarm/joint_states" else (lambda m: None), QOS)
+        subscriptions = {}
         for topic, kind in first:
-            subscribe(topic, kind)
+            subscriptions[topic] = subscribe(topic, kind)
+        reporter = listener.create_publisher(DiagnosticArray, "/ddarm/listener/subscriptions", LATCHED) if report else None
+
+        def publish_report(counts):
+            status = DiagnosticStatus(name="ddarm/listener", values=[KeyValue(key=t, value=str(n))
+                                                                      for t, n in counts.items()])
+            reporter.publish(DiagnosticArray(status=[status]))
+        if report:
+            publish_report({t: 0 for t in subscriptions})
         end = time.monotonic() + 3.0          # servos (the responder) are up within this; the sim must still wait
         while time.monotonic() < end:
             rclpy.spin_once(observer, timeout_sec=0.02)
             rclpy.spin_once(listener, timeout_sec=0.02)
         assert not clocks, f"the simulator ticked before {parameter} were satisfied"
         for topic, kind in then:
-            subscribe(topic, kind)
+            subscriptions[topic] = subscribe(topic, kind)
+        reported = None
         end = time.monotonic() + 60.0
         while sim.poll() is None and time.monotonic() < end:
+            if report:       # as the recorder: a new report whenever a reader's matches change
+                counts = {t: sub.get_publisher_count() for t, sub in subscriptions.items()}
+                if counts != reported:
+                    publish_report(counts)
+                    reported = counts
             rclpy.spin_once(listener, timeout_sec=0.01)
             rclpy.spin_once(observer, timeout_sec=0.0)
         assert stamps and (stamps[0].sec, stamps[0].nanosec) == (0, 0), "the listener got tick 0"
+        assert "starting anyway" not in (tmp_path / "sim.log").read_text(), "started by the wait, not its timeout"
     finally:
         for n in (observer, listener):
             n.destroy_node()
@@ -292,3 +312,11 @@ def test_lockstep_start_waits_for_a_recorder_on_the_servo_commands(domain, tmp_p
     """startup_listeners: every simulator topic and every /ddarm topic other nodes publish, here
     the servos' stamped commands (a recorder scanning the graph would otherwise record them late)."""
     _start_waits_for(domain, tmp_path, "startup_listeners", _all_sim_topics(), COMMAND_TOPICS)
+
+
+def test_lockstep_start_waits_for_the_recorders_matched_readers(domain, tmp_path):
+    """A startup listener that reports its readers' matches (the recorder does): subscribed to
+    everything is not enough while its report says a reader has not matched every publisher (a
+    servo's writer once reached the recorder 390 ticks late); tick 0 comes once it has."""
+    topics = _all_sim_topics() + COMMAND_TOPICS
+    _start_waits_for(domain, tmp_path, "startup_listeners", topics, [], report=True)

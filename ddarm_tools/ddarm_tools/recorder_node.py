@@ -20,10 +20,12 @@ from pathlib import Path
 from typing import Any, Callable
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import ParameterException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
@@ -35,6 +37,10 @@ COUNTS_FILE = "counts.json"
 SPIN_TIMEOUT_S = 0.1
 # On stop, keep taking queued messages until one spin finds none (or this much time has passed).
 DRAIN_IDLE_S, DRAIN_MAX_S = 0.05, 2.0
+SUBSCRIPTIONS_TOPIC = "~/subscriptions"
+"""The recorder's readiness: for every topic it records, how many publishers its reader has matched
+(DiagnosticArray, one status with a key per topic; transient local, published on change)."""
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class RecorderConfigError(ValueError):
@@ -138,6 +144,8 @@ class RecorderNode(Node):
         self._recorded: dict[str, Any] = {}
         self._rejected: set[str] = set()
         self._closed = False
+        self._reported: dict[str, int] | None = None
+        self.pub_subscriptions = self.create_publisher(DiagnosticArray, SUBSCRIPTIONS_TOPIC, LATCHED)
         self.create_timer(self.config.discovery_period_s, self._discover)
         self.get_logger().info(f"recording {self.config.topics_regex.pattern!r} into {self.config.bag_dir}")
         self._discover()
@@ -149,12 +157,29 @@ class RecorderNode(Node):
 
     def _discover(self) -> None:
         for topic, types in self.get_topic_names_and_types():
-            if topic in self._recorded or topic in self._rejected or not self.config.topics_regex.match(topic):
+            if (topic in self._recorded or topic in self._rejected or topic == self.pub_subscriptions.topic_name
+                    or not self.config.topics_regex.match(topic)):
                 continue
             if len(types) != 1:
                 self._reject(topic, f"has {len(types)} types {types}; a bag topic has one")
                 continue
             self._subscribe(topic, types[0])
+        self._report_matches()
+
+    def _report_matches(self, *_: Any) -> None:
+        """Publish how many publishers each recorded topic's reader has matched, when that changed:
+        what a lockstep simulator waits for before tick 0 (the graph's view can show a subscription
+        seconds before a writer's samples reach it under load)."""
+        counts = {topic: sub.get_publisher_count() for topic, sub in self._recorded.items()}
+        if counts == self._reported:
+            return
+        self._reported = counts
+        msg = DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.status.append(DiagnosticStatus(level=DiagnosticStatus.OK, name=self.get_fully_qualified_name()[1:],
+                                           message=f"recording {len(counts)} topics",
+                                           values=[KeyValue(key=t, value=str(n)) for t, n in sorted(counts.items())]))
+        self.pub_subscriptions.publish(msg)
 
     def _reject(self, topic: str, reason: str) -> None:
         self._rejected.add(topic)
@@ -175,7 +200,8 @@ class RecorderNode(Node):
             self._reject(topic, str(err))
             return
         self._recorded[topic] = self.create_subscription(
-            cls, topic, self._callback(channel, topic), subscription_qos(offered, self.config.qos_depth), raw=True)
+            cls, topic, self._callback(channel, topic), subscription_qos(offered, self.config.qos_depth), raw=True,
+            event_callbacks=SubscriptionEventCallbacks(matched=self._report_matches))
         self.get_logger().info(f"recording {topic} [{type_name}]")
 
     def _callback(self, channel: int, topic: str) -> Callable[[bytes], None]:

@@ -33,13 +33,13 @@ def test_step_short_forms(env, tmp_path, name):
     # the simulator starts only once the recorder listens to its topics: every tick is in the bag
     assert counts["/clock"]["messages"] == _ticks(result)
     assert counts["/ddarm/joint_states"]["messages"] == _ticks(result)
-    # a servo's writer can match the recorder's reader seconds after the start (DDS discovery
-    # under load, which the simulator cannot observe); from its first recorded tick on, no tick
-    # of the command may be missing
+    # the simulator starts only once the recorder reports a matched reader for every publisher in the
+    # graph (/ddarm/recorder/subscriptions): the servos' commands are in the bag from tick 0 too
+    # (before, a servo's writer once matched the recorder late under load: 510 of 900 ticks)
     stamps = read_bag(result.bag, ["/ddarm/joint2/current_command/stamped"])[
         "/ddarm/joint2/current_command/stamped"].time_s
     ticks = np.rint(stamps * 1000).astype(int)
-    assert ticks[-1] == _ticks(result) - 1 and np.all(np.diff(ticks) == 1)
+    np.testing.assert_array_equal(ticks, np.arange(_ticks(result)))
     step = result.metrics["analyses"]["step"]
     # the joint reaches the 0.05 rad step: final value within 2 % of the change, settled in the record
     assert abs(step["final_value"] - step["initial_value"] - 0.05) < 0.02 * 0.05

@@ -94,3 +94,42 @@ def test_sigterm_with_nothing_published_leaves_an_empty_valid_bag(ros_domain, tm
     with Reader(tmp_path / "bags" / "empty") as reader:
         assert reader.message_count == 0 and reader.topics == {}
     assert json.loads((tmp_path / "bags" / "empty" / "counts.json").read_text())["stopped_by"] == "SIGTERM"
+
+
+def test_the_recorder_reports_the_publishers_its_readers_matched(ros_domain, tmp_path):
+    """/ddarm/recorder/subscriptions (latched): per recorded topic, the publishers its reader has
+    matched, updated as they come. A lockstep simulator starts only once this covers the graph."""
+    import rclpy
+    import rclpy.executors
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64
+
+    recorder = start_recorder(ros_domain, tmp_path / "bags", "report")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=ros_domain.domain_id)
+    node = rclpy.create_node("report_reader", context=context)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    reports = []
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    node.create_subscription(DiagnosticArray, "/ddarm/recorder/subscriptions",
+                             lambda m: reports.append({v.key: int(v.value) for v in m.status[0].values}), latched)
+    publishers = [node.create_publisher(Float64, "/ddarm/report_test", 10) for _ in range(2)]
+
+    def spin_until(predicate, timeout_s):
+        end = time.monotonic() + timeout_s
+        while not predicate() and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        return predicate()
+    try:
+        assert spin_until(lambda: reports and reports[-1].get("/ddarm/report_test") == 2, 30.0), reports
+        node.destroy_publisher(publishers.pop())
+        assert spin_until(lambda: reports[-1].get("/ddarm/report_test") == 1, 30.0), reports
+        assert "/ddarm/recorder/subscriptions" not in reports[-1], "it does not record its own report"
+        assert recorder.stop(signal.SIGINT) == 0, recorder.output()
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        recorder.close()
