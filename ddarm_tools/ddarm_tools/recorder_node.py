@@ -30,6 +30,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 
 from .bag import BagError, BagWriter, QosDuration, QosProfileRecord, TopicSpec, WriterOptions
+from .bag.continuity import STAMPED_TYPES, StampContinuity, stamp_ns
 from .bag.writer import COMPRESSIONS, MIN_CHUNK_SIZE_BYTES
 
 NODE_NAME, NODE_NAMESPACE = "recorder", "/ddarm"
@@ -145,6 +146,8 @@ class RecorderNode(Node):
         self._rejected: set[str] = set()
         self._closed = False
         self._reported: dict[str, int] | None = None
+        self._continuity: dict[str, StampContinuity] = {}
+        self._lost: dict[str, int] = {}
         self.pub_subscriptions = self.create_publisher(DiagnosticArray, SUBSCRIPTIONS_TOPIC, LATCHED)
         self.create_timer(self.config.discovery_period_s, self._discover)
         self.get_logger().info(f"recording {self.config.topics_regex.pattern!r} into {self.config.bag_dir}")
@@ -199,15 +202,29 @@ class RecorderNode(Node):
         except BagError as err:
             self._reject(topic, str(err))
             return
+        continuity = self._continuity.setdefault(topic, StampContinuity()) if type_name in STAMPED_TYPES else None
         self._recorded[topic] = self.create_subscription(
-            cls, topic, self._callback(channel, topic), subscription_qos(offered, self.config.qos_depth), raw=True,
-            event_callbacks=SubscriptionEventCallbacks(matched=self._report_matches))
+            cls, topic, self._callback(channel, topic, continuity), subscription_qos(offered, self.config.qos_depth),
+            raw=True, event_callbacks=SubscriptionEventCallbacks(
+                matched=self._report_matches, message_lost=lambda info, t=topic: self._on_lost(t, info)))
         self.get_logger().info(f"recording {topic} [{type_name}]")
 
-    def _callback(self, channel: int, topic: str) -> Callable[[bytes], None]:
+    def _on_lost(self, topic: str, info: Any) -> None:
+        """DDS says messages of ``topic`` will never arrive (a writer dropped them from its history
+        before this reader had them)."""
+        self._lost[topic] = self._lost.get(topic, 0) + info.total_count_change
+        self.get_logger().error(f"{topic}: {info.total_count_change} messages lost before they reached the bag "
+                                f"({self._lost[topic]} so far)")
+
+    def _callback(self, channel: int, topic: str, continuity: StampContinuity | None) -> Callable[[bytes], None]:
         write, now_ns = self._writer.write, time.time_ns
+        observe = continuity.observe if continuity is not None else None
 
         def on_message(data: bytes) -> None:
+            if observe is not None:
+                stamp = stamp_ns(data)
+                if stamp is not None:
+                    observe(stamp)
             try:
                 write(channel, data, now_ns())
             except OSError as err:  # disk full, file gone: stop cleanly instead of dying mid-callback
@@ -224,11 +241,23 @@ class RecorderNode(Node):
             self.destroy_subscription(sub)
         meta = self._writer.close()
         counts = self._writer.counts()
+        # stamp gaps of the per-tick topics (those stamped every /clock period): a diagnostic published
+        # on a timer has no fixed step to miss
+        clock = self._continuity.get("/clock")
+        tick_ns = clock.period_ns if clock is not None else None
+        gaps = {t: {"missing": c.missing, "gaps": c.gaps} for t, c in sorted(self._continuity.items())
+                if c.missing and tick_ns is not None and c.period_ns == tick_ns}
         report = {"bag": str(self.config.bag_dir), "stopped_by": reason, "message_count": meta.message_count,
                   "duration_s": meta.duration_ns * 1e-9,
                   "topics": {spec.name: {"type": spec.type, "messages": n} for spec, n in meta.topics},
-                  "not_recorded": sorted(self._rejected)}
+                  "not_recorded": sorted(self._rejected),
+                  "lost": dict(sorted(self._lost.items())), "stamp_gaps": gaps}
         (self.config.bag_dir / COUNTS_FILE).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+        if self._lost:
+            self.get_logger().error(f"messages lost before they reached the bag: {dict(sorted(self._lost.items()))}")
+        if gaps:
+            self.get_logger().warning("stamps missing between consecutive messages (lost, or never published): "
+                                      + ", ".join(f"{t} {g['missing']} in {g['gaps']} gaps" for t, g in gaps.items()))
         listing = ", ".join(f"{t}={n}" for t, n in sorted(counts.items())) or "no topics"
         self.get_logger().info(f"stopped ({reason}): {meta.message_count} messages in {self.config.bag_dir}: {listing}")
 
