@@ -15,7 +15,8 @@ from ddarm_description import ArmModel, MotorCatalogue, load_arm, load_catalogue
 
 from .design import (CurrentLoop, NormalisedGains, design_lag_s, pv_gains, pva_gains,
                      torque_integral_time_s)
-from .params import Mode, PositionLaw, ServoParameters
+from .params import Mode, PositionLaw, ReferenceSource, ServoParameters, TorqueSource
+from .ticks import TickInputs
 
 _POSITION_MODES = (Mode.POSITION, Mode.POSITION_ACCEL)
 _TORQUE_MODES = (Mode.TORQUE, Mode.OPEN_LOOP)      # the position reference is not used
@@ -36,6 +37,10 @@ class ServoOutput:
     mode: Mode
     reference_rejected: str | None = None
     stale: bool = False
+    reference_rad: float = math.nan
+    """The position reference given to this sample (hold: the held position); from ``tick``."""
+    torque_estimate_missing: bool = False
+    """Torque mode had no estimate for this tick: the servo went into hold."""
 
 
 @dataclass
@@ -112,6 +117,13 @@ class JointServo:
         self._measurement: tuple[float, float, float, float] | None = None
         self._stale = False
         self.accel = AccelerationEstimator(params.accel_filter_time_s, params.period_s)
+        self._sample_ns: int | None = None
+        self._scheduled_q: np.ndarray | None = None
+        self._modelled_current_a = 0.0
+        self._topic_reference: float | None = None
+        self._topic_demand_nm = 0.0
+        self._commander_demand_nm = 0.0
+        self.last_output: ServoOutput | None = None
         self._apply(params)
 
     # ------------------------------------------------------------------ configuration
@@ -152,6 +164,9 @@ class JointServo:
                                                              self.params.period_s):
             # the estimator's state is kept otherwise, so a gain change is not a bump
             self.accel = AccelerationEstimator(params.accel_filter_time_s, params.period_s)
+        if params.reference_source == ReferenceSource.TOPIC.value != self.params.reference_source:
+            # continue from the reference in use, so switching the source is not a step
+            self._topic_reference = self._reference.position_rad if self._reference else None
         self._apply(params)
         return None
 
@@ -212,6 +227,7 @@ class JointServo:
         self._last_stamp = None
         self._last_fresh_t = None
         self._stale = False
+        self._sample_ns = None
         self.accel = AccelerationEstimator(self.params.accel_filter_time_s, self.params.period_s)
 
     def _enter(self, mode: Mode) -> None:
@@ -219,6 +235,83 @@ class JointServo:
         self._switch_pending = True
         self._torque_integral_nm_s = 0.0
         self._hold_position_rad = None      # captured from the next measurement
+
+    # ------------------------------------------------------------------ user inputs
+    def set_topic_reference(self, reference_rad: float) -> str | None:
+        """The user's position reference (``/ddarm/<joint>/reference``), used with
+        ``reference_source: topic``; returns the reason when refused (the last good one is kept)."""
+        reason = self.reference_problem(reference_rad)
+        if reason is None:
+            self._topic_reference = float(reference_rad)
+        return reason
+
+    @property
+    def topic_reference(self) -> float | None:
+        return self._topic_reference
+
+    def set_topic_torque_demand(self, demand_nm: float) -> str | None:
+        """The user's torque demand (``/ddarm/<joint>/torque_reference``), used with
+        ``torque_source: topic``; refused unless finite."""
+        if not _finite(demand_nm):
+            return "must be finite"
+        self._topic_demand_nm = float(demand_nm)
+        return None
+
+    @property
+    def torque_demand_nm(self) -> float:
+        return (self._topic_demand_nm if self.params.torque_source == TorqueSource.TOPIC.value
+                else self._commander_demand_nm)
+
+    # ------------------------------------------------------------------ tick
+    def tick(self, inputs: TickInputs) -> ServoOutput | None:
+        """One lockstep tick from the assembled inputs (``ddarm_control.ticks``). A new sample is
+        computed every ``period_s`` (the ticks between hold the command: returns None then).
+
+        The pieces of the law that live outside ``step``: the gain schedule is re-evaluated when
+        the arm has moved ``schedule_step_rad``; the reference comes from ``reference_source``
+        (none yet: hold where the joint is); the torque demand from ``torque_source``; the phase
+        currents give the current's magnitude and its sign comes from the current loop's model (the
+        drive's current lags the request by the loop's time constant, so signing it with the last
+        request is wrong around every zero crossing: a switching error inside the acceleration loop
+        that sustained a ~19 Hz limit cycle, 14 mrad peak to peak after a 0.05 rad PVA step; the
+        model's sign leaves 0.02 mrad); torque mode without an estimate holds."""
+        k = inputs.stamp_ns
+        period_ns = round(self.params.period_s * 1e9)
+        if self._sample_ns is not None and k - self._sample_ns < period_ns - period_ns // 100:
+            return None
+        self._sample_ns = k
+        m = inputs.measurement
+        q = m.configuration_rad
+        if (q.size and self.params.schedule_gains
+                and (self._scheduled_q is None
+                     or np.max(np.abs(q - self._scheduled_q)) >= self.params.schedule_step_rad)):
+            if self.set_configuration(q) is None:
+                self._scheduled_q = q
+        if inputs.torque_demand_nm is not None:
+            self._commander_demand_nm = inputs.torque_demand_nm
+        estimate_missing = self._mode is Mode.TORQUE and inputs.torque_estimate_nm is None
+        if estimate_missing:
+            self.set_mode(Mode.HOLD)
+        if self.params.reference_source == ReferenceSource.TOPIC.value:
+            if self._topic_reference is None:
+                self._topic_reference = m.position_rad if math.isfinite(m.position_rad) else None
+            r = (self._topic_reference, 0.0, 0.0) if self._topic_reference is not None else None
+        else:
+            r = inputs.reference
+        if r is None:
+            r = (m.position_rad, 0.0, 0.0)
+        signed_current = math.copysign(inputs.current_amplitude_a, self._modelled_current_a)
+        torque = inputs.torque_estimate_nm if inputs.torque_estimate_nm is not None else 0.0
+        out = self.step(k * 1e-9, m.position_rad, m.velocity_rad_s, signed_current, torque, r[0], r[1],
+                        self.torque_demand_nm, reference_acceleration=r[2], measurement_stamp=m.stamp_ns * 1e-9)
+        decay = math.exp(-self.params.period_s / self.loop.time_constant_s)
+        self._modelled_current_a = (decay * self._modelled_current_a
+                                    + (1.0 - decay) * self.loop.dc_gain * out.current_command_a)
+        in_force = r[0] if out.mode is not Mode.HOLD else m.position_rad + out.error
+        out = ServoOutput(out.current_command_a, out.error, out.saturated, out.mode, out.reference_rejected,
+                          out.stale, in_force, estimate_missing)
+        self.last_output = out
+        return out
 
     # ------------------------------------------------------------------ step
     def step(self, t: float, measured_position: float, measured_velocity: float,

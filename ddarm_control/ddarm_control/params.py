@@ -28,6 +28,18 @@ class Mode(str, Enum):
     HOLD = "hold"                        # PVA about the position captured on entry
 
 
+class ReferenceSource(str, Enum):
+    """Where the position reference comes from."""
+    COMMANDER = "commander"   # /ddarm/commander/references, waited for by stamp
+    TOPIC = "topic"           # /ddarm/<joint>/reference, the latest value
+
+
+class TorqueSource(str, Enum):
+    """Where the torque demand of the torque and open-loop modes comes from."""
+    TOPIC = "topic"           # /ddarm/<joint>/torque_reference, the latest value
+    COMMANDER = "commander"   # /ddarm/commander/torque_references, waited for by stamp
+
+
 class PositionLaw(str, Enum):
     """How the position term of the PV/PVA laws is formed."""
     LINEAR = "linear"    # Kp e in floating point
@@ -87,6 +99,15 @@ class ServoParameters:
                                                   "the minimum gain applies", 0, 2047)
     appc_error_high_counts: int = _p(256, "counts", "App. C: error from which the maximum gain applies",
                                      1, 2047)
+    reference_source: str = _p(ReferenceSource.COMMANDER.value, "", "position reference: "
+                               "/ddarm/commander/references (waited for by stamp) or the user topic "
+                               "/ddarm/<joint>/reference", choices=tuple(r.value for r in ReferenceSource))
+    torque_source: str = _p(TorqueSource.TOPIC.value, "", "torque demand of the torque and open_loop modes: the "
+                            "user topic /ddarm/<joint>/torque_reference, or /ddarm/commander/torque_references "
+                            "(waited for by stamp)", choices=tuple(t.value for t in TorqueSource))
+    schedule_step_rad: float = _p(0.01, "rad", "re-evaluate the gain schedule G_ii(q) when a joint has moved this "
+                                  "far since the last evaluation (it costs about half a period in Python; G_ii "
+                                  "changes < 0.5 % per 0.01 rad on the MIT arm)", 0.0, 1.0)
 
     def validate(self) -> str | None:
         """Reason why this parameter set is refused, or None when it is acceptable."""

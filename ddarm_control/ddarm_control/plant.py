@@ -25,6 +25,7 @@ from ddarm_description import DriveModel, load_arm
 
 from .laws import JointServo, nominal_configuration
 from .params import Mode, ServoParameters
+from .ticks import Measurement, TickInputs
 
 TACH_RIPPLE_PER_REVOLUTION = 41
 """Tach ripple cycles per revolution: the simulator's choice (commutator bars; not in the seed)."""
@@ -119,8 +120,11 @@ def run_closed_loop(servo: JointServo, plant: SingleJointPlant, duration_s: floa
                     mode_schedule: Sequence[tuple[float, Mode]] = ()) -> Trace:
     """Lockstep run: measure at t_k, servo answers, the plant integrates the request to t_{k+1}.
 
-    ``reference(t)`` gives (position, velocity, acceleration); ``mode_schedule`` lists
-    (time, mode) switches applied before the sample at or after that time.
+    The servo gets its ticks as the node's assembler gives them (``JointServo.tick``): the current's
+    amplitude only (its sign from the servo's current-loop model), the reference as the commander's,
+    the plant's k_t i as the torque estimate. ``reference(t)`` gives (position, velocity,
+    acceleration); ``mode_schedule`` lists (time, mode) switches applied before the sample at or
+    after that time.
     """
     period = servo.params.period_s
     n = int(round(duration_s / period))
@@ -133,8 +137,8 @@ def run_closed_loop(servo: JointServo, plant: SingleJointPlant, duration_s: floa
             if reason:
                 raise RuntimeError(reason)
         pos, vel, cur, torque = plant.measure()
-        r, rd, rdd = reference(t)
-        out = servo.step(t, pos, vel, cur, torque, r, rd, 0.0, reference_acceleration=rdd)
+        stamp = round(t * 1e9)
+        out = servo.tick(TickInputs(stamp, Measurement(stamp, pos, vel), abs(cur), reference(t), None, torque))
         ts[k], angles[k], commands[k], sat[k] = t, plant.angle_rad, out.current_command_a, out.saturated
         plant.advance(out.current_command_a, period)
     return Trace(ts, angles, commands, sat.astype(bool))

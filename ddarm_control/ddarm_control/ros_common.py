@@ -32,6 +32,12 @@ LOG_EVERY_S = 1.0
 """A repeated bad input is logged at most this often (wall time) per kind, with its running count."""
 
 
+def qos_profile(qos) -> QoSProfile:
+    """A ``ddarm_description.topics.Qos`` as an rclpy profile."""
+    return QoSProfile(depth=qos.depth, reliability=ReliabilityPolicy[qos.reliability.upper()],
+                      durability=DurabilityPolicy[qos.durability.upper()])
+
+
 def stamp_ns(stamp: Time) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
