@@ -25,7 +25,7 @@ ECHO = """
 import rclpy
 from rclpy.experimental import EventsExecutor
 from std_msgs.msg import Float64
-from ddarm_control.ros_common import QOS
+from ddarm_description.ros_node import QOS
 rclpy.init()
 n = rclpy.create_node("bench_echo")
 pub = n.create_publisher(Float64, "/bench/pong", QOS)
@@ -43,7 +43,7 @@ def ping_pong(round_trips: int) -> dict[str, float]:
     import rclpy
     from rclpy.experimental import EventsExecutor
     from std_msgs.msg import Float64
-    from ddarm_control.ros_common import QOS
+    from ddarm_description.ros_node import QOS
     echo = subprocess.Popen([sys.executable, "-c", ECHO])
     rclpy.init()
     node = rclpy.create_node("bench_ping")

@@ -27,17 +27,17 @@ recording=0
 if [ "${DDARM_RECORD:-1}" = 1 ] && [ -x "$root/install/ddarm_tools/lib/ddarm_tools/recorder_node" ]; then
   recording=1
 fi
-# and the commander hears tick 0 (servos that follow it wait for its reference of every tick)
-sim_args=(-p "startup_state_listeners:=[/ddarm/commander]")
-# lockstep starts only once the recorder listens to every simulator topic (no tick lost)
-[ $recording = 1 ] && sim_args+=(-p "startup_listeners:=[/ddarm/recorder]")
 estimating=0
 if [ "${DDARM_ESTIMATOR:-1}" = 1 ] && python -c "import importlib.util as u, sys
 sys.exit(u.find_spec('ddarm_torque_estimator.estimator_node') is None)" 2>/dev/null; then
   estimating=1
-  # and the estimator hears tick 0 (a servo in torque mode waits for the estimate of every tick)
-  sim_args+=(-p "startup_sensor_listeners:=[/ddarm/estimator]")
 fi
+# who must hear tick 0 before lockstep starts, from the one table of it (ddarm_description.topics)
+graph=(/ddarm/commander)
+[ $recording = 1 ] && graph+=(/ddarm/recorder)
+[ $estimating = 1 ] && graph+=(/ddarm/estimator)
+# shellcheck disable=SC2207
+sim_args=($(python -m ddarm_description.topics startup-args "${graph[@]}"))
 # shellcheck disable=SC2086
 bash "$root/scripts/start_sim.sh" --ros-args "${sim_args[@]}" ${DDARM_SIM_ARGS:-}
 # shellcheck disable=SC2086

@@ -20,6 +20,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from ddarm_description.parameters import declared
+from ddarm_description.ros_node import LATCHED as LATCHED_QOS
+from ddarm_description.ros_node import QOS, ThrottledErrors, run_node, stamp_ns, to_stamp
+from ddarm_description.ros_node import STAMPED_INPUT as STAMPED_INPUT_QOS
+from ddarm_description.ros_parameters import declare, on_change
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -27,13 +32,23 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
 from ddarm_description import ArmModel, load_arm
-from ddarm_description.parameters import declared
-from ddarm_description.ros_parameters import declare, on_change
+from ddarm_description import topics as T
 
-from .profiles import (CHIRP_SWEEPS, ChirpProfile, DelayedStep, FilePlayback, MinimumJerkMove, Profile,
-                       ProfileError, SineProfile, StaircaseProfile, StepProfile, TrapezoidalMove, cartesian_move,
-                       load_reference_csv)
-from .ros_common import LATCHED_QOS, QOS, STAMPED_INPUT_QOS, ThrottledErrors, run, stamp_ns, to_stamp
+from .profiles import (
+    CHIRP_SWEEPS,
+    ChirpProfile,
+    DelayedStep,
+    FilePlayback,
+    MinimumJerkMove,
+    Profile,
+    ProfileError,
+    SineProfile,
+    StaircaseProfile,
+    StepProfile,
+    TrapezoidalMove,
+    cartesian_move,
+    load_reference_csv,
+)
 
 PROFILES = ("hold", "step", "sine", "chirp", "trapezoidal", "minimum_jerk", "file", "cartesian")
 TORQUE_PROFILES = ("none", "step", "sine", "chirp", "staircase")
@@ -150,7 +165,7 @@ def build_torque_profile(p: CommanderParameters) -> Profile | None:
 
 class CommanderNode(Node):
     def __init__(self, **node_kwargs):
-        super().__init__("commander", namespace="/ddarm", **node_kwargs)
+        super().__init__("commander", namespace=T.NAMESPACE, **node_kwargs)
         self.params = declare(self, CommanderParameters)
         self.arm = load_arm(self.params.arm)
         self.joints = list(self.arm.joint_names)
@@ -169,14 +184,14 @@ class CommanderNode(Node):
         self._done: bool | None = None
         self.published = 0
 
-        self.sub_clock = self.create_subscription(ClockMsg, "/clock", self._on_clock, QOS)
-        self.sub_joint_states = self.create_subscription(JointState, "/ddarm/joint_states",
+        self.sub_clock = self.create_subscription(ClockMsg, T.CLOCK.name, self._on_clock, QOS)
+        self.sub_joint_states = self.create_subscription(JointState, T.JOINT_STATES.name,
                                                          self._on_joint_states, QOS)
-        self.create_subscription(JointState, "/ddarm/commander/goal", self._on_goal, QOS)
+        self.create_subscription(JointState, T.COMMANDER_GOAL.name, self._on_goal, QOS)
         for j in self.joints:
-            self.create_subscription(Float64, f"/ddarm/{j}/goal", lambda m, j=j: self._on_joint_goal(j, m), QOS)
-        self.pub_progress = self.create_publisher(Float64, "/ddarm/commander/progress", QOS)
-        self.pub_done = self.create_publisher(Bool, "/ddarm/commander/done", LATCHED_QOS)
+            self.create_subscription(Float64, T.JOINT_GOAL.name_for(j), lambda m, j=j: self._on_joint_goal(j, m), QOS)
+        self.pub_progress = self.create_publisher(Float64, T.COMMANDER_PROGRESS.name, QOS)
+        self.pub_done = self.create_publisher(Bool, T.COMMANDER_DONE.name, LATCHED_QOS)
         # The references publisher appears once the simulator's /clock and joint states are
         # matched (the first tick needs both): servos that
         # follow the commander wait for it before they answer the simulator (lockstep start).
@@ -194,8 +209,9 @@ class CommanderNode(Node):
             return
         self._ready_timer.cancel()
         self.destroy_timer(self._ready_timer)
-        self.pub_references = self.create_publisher(JointState, "/ddarm/commander/references", STAMPED_INPUT_QOS)
-        self.pub_torque = self.create_publisher(JointState, "/ddarm/commander/torque_references", STAMPED_INPUT_QOS)
+        self.pub_references = self.create_publisher(JointState, T.COMMANDER_REFERENCES.name, STAMPED_INPUT_QOS)
+        self.pub_torque = self.create_publisher(JointState, T.COMMANDER_TORQUE_REFERENCES.name,
+                                          STAMPED_INPUT_QOS)
         self.get_logger().info("commander ready")
 
     # ---------------------------------------------------------------- parameters
@@ -355,7 +371,7 @@ class CommanderNode(Node):
 
 
 def main(args=None) -> int:
-    return run(CommanderNode, args)
+    return run_node(CommanderNode, args, logger_name="ddarm.commander")
 
 
 if __name__ == "__main__":

@@ -13,8 +13,7 @@ import numpy as np
 
 from ddarm_description import ArmModel, MotorCatalogue, load_arm, load_catalogue
 
-from .design import (CurrentLoop, NormalisedGains, design_lag_s, pv_gains, pva_gains,
-                     torque_integral_time_s)
+from .design import CurrentLoop, NormalisedGains, design_lag_s, pv_gains, pva_gains, torque_integral_time_s
 from .params import Mode, PositionLaw, ReferenceSource, ServoParameters, TorqueSource
 from .ticks import TickInputs
 

@@ -15,6 +15,8 @@ from ddarm_description.parameters import ParameterSpec, check_fields, declared, 
 from ddarm_description.parameters import parameter_specs as _specs
 from ddarm_description.parameters import parameter_table_markdown as _table
 
+from ddarm_description import topics as T
+
 from .design import PVA_MIN_POLE_RATIO
 
 
@@ -99,12 +101,13 @@ class ServoParameters:
                                                   "the minimum gain applies", 0, 2047)
     appc_error_high_counts: int = _p(256, "counts", "App. C: error from which the maximum gain applies",
                                      1, 2047)
-    reference_source: str = _p(ReferenceSource.COMMANDER.value, "", "position reference: "
-                               "/ddarm/commander/references (waited for by stamp) or the user topic "
-                               "/ddarm/<joint>/reference", choices=tuple(r.value for r in ReferenceSource))
-    torque_source: str = _p(TorqueSource.TOPIC.value, "", "torque demand of the torque and open_loop modes: the "
-                            "user topic /ddarm/<joint>/torque_reference, or /ddarm/commander/torque_references "
-                            "(waited for by stamp)", choices=tuple(t.value for t in TorqueSource))
+    reference_source: str = _p(ReferenceSource.COMMANDER.value, "", f"position reference: "
+                               f"{T.COMMANDER_REFERENCES.name} (waited for by stamp) or the user topic "
+                               f"{T.REFERENCE.documented_name}", choices=tuple(r.value for r in ReferenceSource))
+    torque_source: str = _p(TorqueSource.TOPIC.value, "", f"torque demand of the torque and open_loop modes: the "
+                            f"user topic {T.TORQUE_REFERENCE.documented_name}, or "
+                            f"{T.COMMANDER_TORQUE_REFERENCES.name} (waited for by stamp)",
+                            choices=tuple(t.value for t in TorqueSource))
     schedule_step_rad: float = _p(0.01, "rad", "re-evaluate the gain schedule G_ii(q) when a joint has moved this "
                                   "far since the last evaluation (it costs about half a period in Python; G_ii "
                                   "changes < 0.5 % per 0.01 rad on the MIT arm)", 0.0, 1.0)

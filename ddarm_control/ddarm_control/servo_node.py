@@ -14,6 +14,9 @@ import time
 from dataclasses import dataclass, fields
 
 import numpy as np
+from ddarm_description.parameters import declared
+from ddarm_description.ros_node import ThrottledErrors, default_namespace, qos_profile, run_node, stamp_ns, to_stamp
+from ddarm_description.ros_parameters import declare, on_change
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -24,14 +27,10 @@ from std_msgs.msg import Float64
 
 from ddarm_description import load_arm
 from ddarm_description import topics as T
-from ddarm_description.parameters import declared
-from ddarm_description.ros_parameters import declare, on_change
 
 from .laws import JointServo
 from .params import Mode, ReferenceSource, ServoParameters, TorqueSource
-from .ros_common import ThrottledErrors, default_namespace, qos_profile, run, stamp_ns, to_stamp
-from .ticks import (PHASE_CURRENTS, REFERENCES, TORQUE_DEMANDS, TORQUE_ESTIMATES, Measurement, TickAssembler,
-                    TickInputs)
+from .ticks import PHASE_CURRENTS, REFERENCES, TORQUE_DEMANDS, TORQUE_ESTIMATES, Measurement, TickAssembler, TickInputs
 
 _DEMAND_MODES = (Mode.TORQUE, Mode.OPEN_LOOP)
 READY_POLL_S = 0.05
@@ -372,8 +371,8 @@ class ServoNode(Node):
 
 
 def main(args=None) -> int:
-    ns = default_namespace(sys.argv if args is None else args, "joint", "/ddarm/{}")
-    return run(lambda: ServoNode(**({"namespace": ns} if ns else {})), args)
+    ns = default_namespace(sys.argv if args is None else args, "joint", T.NAMESPACE + "/{}")
+    return run_node(lambda: ServoNode(**({"namespace": ns} if ns else {})), args, logger_name="ddarm.servo")
 
 
 if __name__ == "__main__":

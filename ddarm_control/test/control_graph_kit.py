@@ -31,7 +31,8 @@ from std_msgs.msg import Float64
 
 from ddarm_control.laws import nominal_configuration
 from ddarm_control.plant import SensorOptions, SingleJointPlant
-from ddarm_control.ros_common import QOS, STAMPED_INPUT_QOS, stamp_ns, to_stamp
+from ddarm_description.ros_node import QOS, stamp_ns, to_stamp
+from ddarm_description.ros_node import STAMPED_INPUT as STAMPED_INPUT_QOS
 from ddarm_description import load_arm
 from ddarm_description.testing import reserved_domain  # noqa: F401  (the test modules' domains)
 

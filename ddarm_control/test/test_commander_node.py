@@ -11,7 +11,8 @@ from std_msgs.msg import Bool, Float64
 
 from control_graph_kit import FakeSim, RosSide, commander_process, reserved_domain
 from ddarm_control.profiles import MinimumJerkMove, SineProfile, cartesian_target
-from ddarm_control.ros_common import LATCHED_QOS, QOS, stamp_ns
+from ddarm_description.ros_node import LATCHED as LATCHED_QOS
+from ddarm_description.ros_node import QOS, stamp_ns
 
 pytestmark = pytest.mark.integration
 DOMAIN = reserved_domain()
@@ -95,7 +96,7 @@ def test_a_late_reader_gets_the_references_it_missed(graph, commander):
     """The references are transient local (STAMPED_INPUT_QOS): a servo whose reader matches the
     commander's writer only after some ticks (discovery under load) still receives every reference
     it waits for, from the writer's history (keep-last 100), instead of waiting for a lost stamp."""
-    from ddarm_control.ros_common import STAMPED_INPUT_QOS
+    from ddarm_description.ros_node import STAMPED_INPUT as STAMPED_INPUT_QOS
     sim = commander_sim(graph)
     commander(profile="hold", start="immediate")
     sim.wait_ready()

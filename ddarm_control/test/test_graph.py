@@ -13,7 +13,7 @@ from sensor_msgs.msg import JointState
 
 from control_graph_kit import ROOT, RosSide, reserved_domain, ros_env
 from ddarm_control.plant import step_metrics
-from ddarm_control.ros_common import QOS, stamp_ns
+from ddarm_description.ros_node import QOS, stamp_ns
 from ddarm_description import load_arm
 from ddarm_description.report import nominal_configuration
 

@@ -13,7 +13,7 @@ from std_msgs.msg import Float64
 
 from control_graph_kit import FakeSim, RosSide, reserved_domain, servo_process
 from ddarm_control.plant import step_metrics
-from ddarm_control.ros_common import QOS
+from ddarm_description.ros_node import QOS
 
 pytestmark = pytest.mark.integration
 DOMAIN = reserved_domain()

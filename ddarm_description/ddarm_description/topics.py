@@ -164,11 +164,17 @@ RECORDER_SUBSCRIPTIONS = Topic(
     "one status; its values: per recorded topic, the number of publishers its reader has matched", "on change",
     LATCHED_QOS)
 
+RECORDER_CLOCK = Topic(
+    "/ddarm/recorder/clock", "rosgraph_msgs/msg/Clock", RECORDER_NODE,
+    "the newest `/clock` the recorder has written to its bag (a lockstep simulator keeps within "
+    "`recorder_window_ticks` of it, so a recorder starved of CPU slows the graph instead of losing messages)",
+    "every `clock_every_ticks` ticks (10)")
+
 TOPICS: tuple[Topic, ...] = (
     CLOCK, JOINT_STATES, PHASE_CURRENTS, TRUE_JOINT_STATES, DRIVE_STATUS, SIM_STATUS, REAL_TIME_FACTOR,
     CURRENT_COMMAND_STAMPED, CURRENT_COMMAND, SERVO_STATE, SERVO_STATUS, REFERENCE, TORQUE_REFERENCE,
     TORQUE_ESTIMATE, TORQUE_ESTIMATES, ESTIMATOR_STATUS, COMMANDER_REFERENCES, COMMANDER_TORQUE_REFERENCES,
-    COMMANDER_PROGRESS, COMMANDER_DONE, COMMANDER_GOAL, JOINT_GOAL, RECORDER_SUBSCRIPTIONS)
+    COMMANDER_PROGRESS, COMMANDER_DONE, COMMANDER_GOAL, JOINT_GOAL, RECORDER_SUBSCRIPTIONS, RECORDER_CLOCK)
 
 SIM_RESET = Service("/ddarm/sim/reset", "std_srvs/srv/Trigger", SIM_NODE, "back to t = 0, same seed")
 SIM_RESET_FAULTS = Service("/ddarm/sim/reset_faults", "std_srvs/srv/Trigger", SIM_NODE, "clear latched faults")
@@ -177,6 +183,26 @@ JOINT_ENABLE = Service("/ddarm/{joint}/enable", "std_srvs/srv/SetBool", SIM_NODE
 JOINT_RELEASE_BRAKE = Service("/ddarm/{joint}/release_brake", "std_srvs/srv/SetBool", SIM_NODE,
                               "manual brake release of a disabled drive")
 SERVICES: tuple[Service, ...] = (SIM_RESET, SIM_RESET_FAULTS, JOINT_ENABLE, JOINT_RELEASE_BRAKE)
+
+
+STARTUP_WAITS = {
+    RECORDER_NODE: "startup_listeners",
+    ESTIMATOR_NODE: "startup_sensor_listeners",
+    COMMANDER_NODE: "startup_state_listeners",
+}
+"""Who must hear tick 0, as the simulator's start-up parameter naming them (docs/SIM.md): the
+recorder every topic (and it reports its readers' matches); the estimator the joint states and
+phase currents (a torque servo waits for each tick's estimate); the commander /clock and the
+joint states (servos that follow it wait for each tick's reference)."""
+
+
+def startup_wiring(nodes) -> dict[str, list[str]]:
+    """The simulator's start-up parameters for a graph of ``nodes`` (fully qualified names)."""
+    wiring: dict[str, list[str]] = {}
+    for node in nodes:
+        if node in STARTUP_WAITS:
+            wiring.setdefault(STARTUP_WAITS[node], []).append(node)
+    return wiring
 
 
 def by_name(name: str) -> Topic:
@@ -198,3 +224,20 @@ def topic_table_markdown(topics: tuple[Topic, ...]) -> str:
         qos = "default" if t.qos == DEFAULT_QOS else t.qos.describe()
         lines.append(f"| `{t.documented_name}` | {t.type.replace('/msg/', '/')} | {t.content} | {t.rate} | {qos} |")
     return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m ddarm_description.topics startup-args NODE...``: the simulator's ``-p`` arguments
+    for a graph of those nodes (scripts/bringup.sh)."""
+    import sys
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] != "startup-args":
+        print("usage: python -m ddarm_description.topics startup-args NODE ...", file=sys.stderr)
+        return 2
+    for parameter, names in startup_wiring(argv[1:]).items():
+        print("-p", f"{parameter}:=[{','.join(names)}]")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -25,7 +25,6 @@ from enum import Enum, IntFlag
 from typing import NamedTuple, Sequence
 
 import numpy as np
-
 from ddarm_description.motors import THREE_PHASE_FACTOR, DriveModel
 
 from .thermal import derate_factor, winding_resistance_ohm

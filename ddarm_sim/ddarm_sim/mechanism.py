@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 import pybullet
+from ddarm_description.urdf import UrdfModel, generate_urdf
 
 from ddarm_description import ArmModel
-from ddarm_description.urdf import UrdfModel, generate_urdf
 
 
 @dataclass(frozen=True)

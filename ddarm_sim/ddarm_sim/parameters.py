@@ -24,6 +24,15 @@ class SimNodeParameters:
     lockstep_timeout_s: float = declared(1.0, "s", "lockstep: wall time to wait for a servo's command before "
                                                    "faulting it (it then holds its last command)",
                                          0.0, 600.0, minimum_open=True)
+    recorder_window_ticks: int = declared(50, "ticks", "lockstep: no tick more than this many ticks after the newest "
+                                                   "/clock a startup listener reports recorded (<node>/clock, the "
+                                                   "recorder): a recorder starved of CPU slows the graph instead of "
+                                                   "losing messages, as long as the window is under the writers' "
+                                                   "keep-last depth (100); 0: do not wait", 0, 100000)
+    recorder_timeout_s: float = declared(10.0, "s", "lockstep: wall time to wait for a recorder behind by more than "
+                                                    "recorder_window_ticks before going on without it (a stalled "
+                                                    "recorder catches up; a dead one must not stop the graph)",
+                                         0.0, 3600.0, minimum_open=True)
     startup_timeout_s: float = declared(60.0, "s", "lockstep: wall time to wait at start for the expected "
                                                    "servos to be discovered", 0.0, 3600.0)
     startup_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. /ddarm/recorder) "

@@ -8,31 +8,28 @@ clock and uses the latest commands. ROS is only the adapter: the physics is ``Si
 from __future__ import annotations
 
 import math
-import sys
+import threading
 import time
 
 import numpy as np
 import rclpy
-from builtin_interfaces.msg import Time
+from ddarm_description.ros_node import LATCHED as LATCHED_QOS
+from ddarm_description.ros_node import QOS, StartupError, run_node, stamp_ns, to_stamp
+from ddarm_description.ros_parameters import declare, on_change
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
-from ddarm_description.ros_parameters import declare, on_change
+from ddarm_description import topics as T
 
 from .drive import DriveFault
 from .lockstep import LockstepGate, Offer
 from .parameters import JOINTS, SimNodeParameters
 from .simulation import SimConfig, Simulation
 
-QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PHASES = ["phase_a", "phase_b", "phase_c"]
 FAULT_COMMAND_TIMEOUT = 4
 FAULT_WATCHDOG = 8
@@ -41,17 +38,9 @@ PROGRESS_PREFIX = "progress: "
 """Start of the periodic progress log line (``progress: 12.300 s of 60 s simulated``)."""
 
 
-def _stamp(ns: int) -> Time:
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
-
-def _ns(stamp: Time) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
 class SimNode(Node):
     def __init__(self):
-        super().__init__("sim", namespace="/ddarm")
+        super().__init__("sim", namespace=T.NAMESPACE)
         self.params = declare(self, SimNodeParameters)
         p = self.params
         self.sim = Simulation(SimConfig(
@@ -73,26 +62,29 @@ class SimNode(Node):
         self.enabled = [True] * len(JOINTS)
         self._last_log: dict[str, float] = {}
         self._match_reports: dict[str, dict[str, int]] = {}   # listener report topic -> topic -> publishers
+        self._recorded_ns: dict[str, int] = {}   # recorder -> newest /clock it reports written (ns)
+        self._recorders_behind: set[str] = set()
         self._tick_wall = np.zeros(1 << 16)      # wall time of each lockstep tick (ring), for the log
         self.finished = False
+        self._stop = threading.Event()
         self._apply(p)
 
-        self.pub_clock = self.create_publisher(Clock, "/clock", QOS)
-        self.pub_joints = self.create_publisher(JointState, "/ddarm/joint_states", QOS)
-        self.pub_truth = self.create_publisher(JointState, "/ddarm/sim/true_joint_states", QOS)
-        self.pub_currents = [self.create_publisher(JointState, f"/ddarm/{j}/phase_currents", QOS) for j in JOINTS]
-        self.pub_drive = self.create_publisher(JointState, "/ddarm/sim/drive_status", QOS)
-        self.pub_status = self.create_publisher(DiagnosticArray, "/ddarm/sim/status", QOS)
-        self.pub_rtf = self.create_publisher(Float64, "/ddarm/sim/real_time_factor", QOS)
+        self.pub_clock = self.create_publisher(Clock, T.CLOCK.name, QOS)
+        self.pub_joints = self.create_publisher(JointState, T.JOINT_STATES.name, QOS)
+        self.pub_truth = self.create_publisher(JointState, T.TRUE_JOINT_STATES.name, QOS)
+        self.pub_currents = [self.create_publisher(JointState, T.PHASE_CURRENTS.name_for(j), QOS) for j in JOINTS]
+        self.pub_drive = self.create_publisher(JointState, T.DRIVE_STATUS.name, QOS)
+        self.pub_status = self.create_publisher(DiagnosticArray, T.SIM_STATUS.name, QOS)
+        self.pub_rtf = self.create_publisher(Float64, T.REAL_TIME_FACTOR.name, QOS)
         for i, j in enumerate(JOINTS):
-            self.create_subscription(JointState, f"/ddarm/{j}/current_command/stamped",
+            self.create_subscription(JointState, T.CURRENT_COMMAND_STAMPED.name_for(j),
                                      lambda m, i=i: self._on_stamped(i, m), QOS)
-            self.create_subscription(Float64, f"/ddarm/{j}/current_command", lambda m, i=i: self._on_float(i, m), QOS)
-            self.create_service(SetBool, f"/ddarm/{j}/enable", lambda req, res, i=i: self._on_enable(i, req, res))
-            self.create_service(SetBool, f"/ddarm/{j}/release_brake",
+            self.create_subscription(Float64, T.CURRENT_COMMAND.name_for(j), lambda m, i=i: self._on_float(i, m), QOS)
+            self.create_service(SetBool, T.JOINT_ENABLE.name_for(j), lambda req, res, i=i: self._on_enable(i, req, res))
+            self.create_service(SetBool, T.JOINT_RELEASE_BRAKE.name_for(j),
                                 lambda req, res, i=i: self._on_release(i, req, res))
-        self.create_service(Trigger, "/ddarm/sim/reset", self._on_reset)
-        self.create_service(Trigger, "/ddarm/sim/reset_faults", self._on_reset_faults)
+        self.create_service(Trigger, T.SIM_RESET.name_for(), self._on_reset)
+        self.create_service(Trigger, T.SIM_RESET_FAULTS.name_for(), self._on_reset_faults)
         on_change(self, lambda: self.params, self._apply)
 
         self._messages()
@@ -151,7 +143,7 @@ class SimNode(Node):
         if self.params.mode == "realtime":
             self._take_float(i, value)
             return
-        verdict = self.gate.offer(joint, _ns(msg.header.stamp), value)
+        verdict = self.gate.offer(joint, stamp_ns(msg.header.stamp), value)
         if verdict is Offer.ACCEPTED:
             self.latest[i] = value
             if self.faults_extra[i] & FAULT_COMMAND_TIMEOUT:
@@ -160,11 +152,11 @@ class SimNode(Node):
                 self.get_logger().info(f"{joint}: its servo answers tick {self.gate.stamp_ns} ns; drive enabled, "
                                        f"brake released")
         elif verdict is Offer.REJOINED:
-            self.get_logger().info(f"{joint}: its servo answers again (tick {_ns(msg.header.stamp)} ns); lockstep "
+            self.get_logger().info(f"{joint}: its servo answers again (tick {stamp_ns(msg.header.stamp)} ns); lockstep "
                                    f"waits for it from tick {self.gate.stamp_ns} ns on")
         elif verdict is Offer.FUTURE:
             self.rejected[i] += 1
-            self._log_throttled(f"future{i}", f"{joint}: rejected command stamped {_ns(msg.header.stamp)} ns, "
+            self._log_throttled(f"future{i}", f"{joint}: rejected command stamped {stamp_ns(msg.header.stamp)} ns, "
                                               f"ahead of the simulation ({self.gate.stamp_ns} ns)")
         elif verdict is Offer.NOT_EXPECTED:
             self._take_float(i, value)
@@ -225,7 +217,7 @@ class SimNode(Node):
 
     def publish(self, s) -> int:
         stamp_ns = s.tick * self.tick_ns
-        stamp = _stamp(stamp_ns)
+        stamp = to_stamp(stamp_ns)
         self.m_clock.clock = stamp
         self.pub_clock.publish(self.m_clock)
         m = self.m_joints
@@ -295,18 +287,18 @@ class SimNode(Node):
         every node publishing one has a matched subscription to our joint states, so tick 0
         reaches every servo (a state published before discovery completes is lost)."""
         deadline = time.monotonic() + self.params.startup_timeout_s
-        while rclpy.ok():
+        while self._running():
             missing, servers = [], set()
             for joint in self.params.expected_joints:
-                infos = self.get_publishers_info_by_topic(f"/ddarm/{joint}/current_command/stamped")
+                infos = self.get_publishers_info_by_topic(T.CURRENT_COMMAND_STAMPED.name_for(joint))
                 if not infos:
                     missing.append(joint)
                 servers |= {(i.node_namespace, i.node_name) for i in infos}
             listeners = {(i.node_namespace, i.node_name)
-                         for i in self.get_subscriptions_info_by_topic("/ddarm/joint_states")}
+                         for i in self.get_subscriptions_info_by_topic(T.JOINT_STATES.name)}
             # a recorder must also hear every other node's topic from tick 0 (the servos' commands,
             # the commander's references, the estimates), not only from its next graph scan
-            reports = {f"{n}/subscriptions" for n in self.params.startup_listeners}
+            reports = {f"{n}/{t}" for n in self.params.startup_listeners for t in ("subscriptions", "clock")}
             everything = [t for t in self._all_topics() + self._published_graph_topics() if t not in reports]
             absent = [n for n in self.params.startup_listeners
                       if not (self._listens_to(n, everything) and self._has_matched(n, everything))]
@@ -328,12 +320,12 @@ class SimNode(Node):
     def _all_topics(self) -> list[str]:
         """Every topic this node publishes on (not rosout, parameter events or its services')."""
         return sorted({pub.topic_name for pub in self.publishers
-                       if pub.topic_name == "/clock" or pub.topic_name.startswith("/ddarm/")})
+                       if pub.topic_name == T.CLOCK.name or pub.topic_name.startswith(T.NAMESPACE + "/")})
 
     def _published_graph_topics(self) -> list[str]:
         """Topics under /ddarm with a publisher somewhere in the graph now."""
         return [name for name, _ in self.get_topic_names_and_types()
-                if name.startswith("/ddarm/") and self.count_publishers(name) > 0]
+                if name.startswith(T.NAMESPACE + "/") and self.count_publishers(name) > 0]
 
     def _has_matched(self, node: str, topics: list[str]) -> bool:
         """A listener that reports its readers' matches (the recorder: ``<node>/subscriptions``)
@@ -372,11 +364,53 @@ class SimNode(Node):
         if self.params.duration_s and self.sim.time_s >= self.params.duration_s - 1e-12:
             self.finished = True
 
+    def _follow_recorders(self) -> None:
+        """Subscribe to the written-clock report of every startup listener that has one."""
+        for node in self.params.startup_listeners:
+            topic = f"{node}/clock"
+            if node not in self._recorded_ns and self.get_publishers_info_by_topic(topic):
+                self._recorded_ns[node] = -1
+                self.create_subscription(Clock, topic, lambda m, n=node: self._on_recorded(n, m), QOS)
+
+    def _on_recorded(self, node: str, msg: Clock) -> None:
+        self._recorded_ns[node] = max(self._recorded_ns[node], stamp_ns(msg.clock))
+        if node in self._recorders_behind and self._recorder_lag_ticks(node) <= self.params.recorder_window_ticks:
+            self._recorders_behind.discard(node)
+            self.get_logger().info(f"{node} caught up; lockstep keeps within {self.params.recorder_window_ticks} "
+                                   f"ticks of it again")
+
+    def _recorder_lag_ticks(self, node: str, tick: int | None = None) -> int:
+        """Ticks from what ``node`` reports written to ``tick`` (default: the tick about to be published)."""
+        tick = self.sim.tick if tick is None else tick
+        return (tick * self.tick_ns - self._recorded_ns[node]) // self.tick_ns
+
+    def _wait_for_recorders(self, executor, tick: int | None = None, window: int | None = None) -> None:
+        """Back-pressure: no tick more than ``recorder_window_ticks`` ahead of what every recorder has
+        written, so no writer's keep-last history (100) can drop a message the recorder has not got
+        (a recorder starved of CPU lost thousands otherwise). A recorder behind for longer than
+        ``recorder_timeout_s`` is no longer waited for until it catches up (its bag says what it lost)."""
+        window = self.params.recorder_window_ticks if window is None else window
+        if not self.params.recorder_window_ticks or not self._recorded_ns:
+            return
+        deadline = None
+        for node in self._recorded_ns:
+            while node not in self._recorders_behind and self._recorder_lag_ticks(node, tick) > window and self._running():
+                now = time.monotonic()
+                deadline = deadline or now + self.params.recorder_timeout_s
+                if now > deadline:
+                    self._recorders_behind.add(node)
+                    self.get_logger().error(f"{node} is {self._recorder_lag_ticks(node, tick)} ticks behind for "
+                                            f"{self.params.recorder_timeout_s:g} s; no longer waiting for it (its "
+                                            f"bag may lose messages, counts.json says how many)")
+                    break
+                executor.spin_once(timeout_sec=0.05)
+
     def _lockstep_tick(self, executor) -> None:
         started = time.perf_counter()
+        self._wait_for_recorders(executor)
         self.gate.open(self.publish(self.sim.sample()))
         deadline = time.monotonic() + self.params.lockstep_timeout_s
-        while not self.gate.ready() and rclpy.ok():
+        while not self.gate.ready() and self._running():
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
                 lost = sorted(self.gate.give_up())
@@ -401,7 +435,7 @@ class SimNode(Node):
 
     def _realtime_tick(self, executor) -> None:
         target = self._rt_start + self.sim.tick * self.sim.config.tick_s / self.params.speed_factor
-        while rclpy.ok():
+        while self._running():
             remaining = target - time.monotonic()
             if remaining <= 0.0:
                 break
@@ -431,15 +465,24 @@ class SimNode(Node):
         if changed:
             self._update_enabled()
 
-    def run(self, executor) -> None:
+    def _running(self) -> bool:
+        return rclpy.ok() and not self._stop.is_set()
+
+    def run(self, executor, stop) -> None:
+        """The main loop (``ddarm_description.ros_node.run_node``) until ``stop`` or ``duration_s``."""
+        self._stop = stop
         if self.params.mode == "lockstep":
             self.wait_for_servos(executor)
+            self._follow_recorders()
         self._rt_start = self._progress_wall = time.monotonic()
         self.get_logger().info("sim running")
-        while rclpy.ok() and not self.finished:
+        while self._running() and not self.finished:
             self.step(executor)
         if self.finished:
             self.get_logger().info(f"reached duration_s = {self.params.duration_s:g} s of simulated time")
+            if self.params.mode == "lockstep":
+                # the run's last ticks are in every recorder's bag before the simulator says it is done
+                self._wait_for_recorders(executor, self.sim.tick - 1, window=0)
         if self.params.mode == "lockstep" and self.sim.tick > 1:
             walls = self._tick_wall[1:min(self.sim.tick, len(self._tick_wall))] * 1e3
             p50, p90, p99 = np.percentile(walls, [50, 90, 99])
@@ -451,26 +494,16 @@ class SimNode(Node):
         super().destroy_node()
 
 
-def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = None
+def _make_node() -> SimNode:
     try:
-        node = SimNode()
-        executor = EventsExecutor()
-        executor.add_node(node)
-        node.run(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as exc:
-        # bad start-up parameters: one clear line, not a traceback
-        print(f"[ERROR] [ddarm.sim]: {exc}", file=sys.stderr, flush=True)
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        return SimNode()
+    except ValueError as exc:          # bad start-up parameters: one clear line, not a traceback
+        raise StartupError(str(exc)) from None
+
+
+def main(args=None) -> int:
+    return run_node(_make_node, args, logger_name="ddarm.sim", loop=lambda node, executor, stop: node.run(executor, stop))
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

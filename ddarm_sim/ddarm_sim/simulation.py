@@ -11,9 +11,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from ddarm_description.report import nominal_configuration
 
 from ddarm_description import ArmModel, load_arm
-from ddarm_description.report import nominal_configuration
 
 from .drive import MAX_BRAKE_STICK_OMEGA_DT, BrakeParams, DriveBank, DriveFault, JointDriveConfig, PhaseSequence
 from .mechanism import Mechanism, MechanismConfig

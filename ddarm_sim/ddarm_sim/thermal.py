@@ -12,7 +12,6 @@ import math
 from typing import Sequence
 
 import numpy as np
-
 from ddarm_description.motors import MotorSpec
 
 ABSOLUTE_ZERO_C = -273.15

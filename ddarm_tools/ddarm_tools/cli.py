@@ -11,8 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .bag import BagError
-from .bag import recover_cmd
+from .bag import BagError, recover_cmd
 from .experiments import cli as experiment_cmd
 
 COMMANDS = (recover_cmd, experiment_cmd)

@@ -12,35 +12,40 @@ from __future__ import annotations
 import importlib
 import json
 import re
-import signal
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-import rclpy
+from ddarm_description.ros_node import StartupError, run_node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import ParameterException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
+
+from ddarm_description import topics as T
 
 from .bag import BagError, BagWriter, QosDuration, QosProfileRecord, TopicSpec, WriterOptions
 from .bag.continuity import STAMPED_TYPES, StampContinuity, stamp_ns
 from .bag.writer import COMPRESSIONS, MIN_CHUNK_SIZE_BYTES
 
-NODE_NAME, NODE_NAMESPACE = "recorder", "/ddarm"
+NODE_NAMESPACE, NODE_NAME = T.RECORDER_NODE.rsplit("/", 1)
 COUNTS_FILE = "counts.json"
 SPIN_TIMEOUT_S = 0.1
 # On stop, keep taking queued messages until one spin finds none (or this much time has passed).
 DRAIN_IDLE_S, DRAIN_MAX_S = 0.05, 2.0
-SUBSCRIPTIONS_TOPIC = "~/subscriptions"
+EXIT_BUDGET_S = 5.0
+"""The recorder's exit budget (ros_node.run_node): the drain (at most DRAIN_MAX_S) and the bag's
+summary take longer than the other nodes' 1.5 s; scripts/stop.sh stops the recorder last."""
+SUBSCRIPTIONS_TOPIC = T.RECORDER_SUBSCRIPTIONS.name
 """The recorder's readiness: for every topic it records, how many publishers its reader has matched
 (DiagnosticArray, one status with a key per topic; transient local, published on change)."""
+CLOCK_REPORT_PERIOD_S = 0.05
+"""The newest written /clock is also reported this often (wall) when it changed since the last report."""
+MATCH_POLL_S = 0.05
+"""Period of the check of the readers' matched publishers (what the readiness report says)."""
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -59,6 +64,7 @@ class RecorderConfig:
     compression: str
     discovery_period_s: float
     qos_depth: int
+    clock_every_ticks: int
 
     @property
     def bag_dir(self) -> Path:
@@ -91,7 +97,12 @@ class RecorderConfig:
         compression = param("compression", "zstd", f"chunk compression: {', '.join(sorted(COMPRESSIONS))}")
         period = param("discovery_period_s", 0.5, "period of the graph scan for new topics (s)",
                        float_range=(0.01, 60.0))
-        depth = param("qos_depth", 100, "subscription keep-last depth (messages per topic)", int_range=(1, 100000))
+        depth = param("qos_depth", 0, "subscription keep-last depth (messages per topic); 0: keep all (a reader "
+                      "that keeps the last n loses the oldest while the recorder is starved of CPU)",
+                      int_range=(0, 100000))
+        clock_every = param("clock_every_ticks", 10, f"publish {T.RECORDER_CLOCK.name} (the newest /clock written) "
+                            "every this many /clock messages: a lockstep simulator keeps within its window of it",
+                            int_range=(1, 100000))
         try:
             pattern = re.compile(regex)
         except re.error as err:
@@ -102,7 +113,7 @@ class RecorderConfig:
         if "/" in bag_name or bag_name in (".", ".."):
             raise RecorderConfigError(f"parameter bag_name: must be a plain directory name, got {bag_name!r}")
         return cls(pattern, Path(output_dir), bag_name or time.strftime("ddarm_%Y_%m_%d-%H_%M_%S"), chunk,
-                   compression, period, depth)
+                   compression, period, depth, clock_every)
 
 
 def qos_record(profile: QoSProfile) -> QosProfileRecord:
@@ -117,12 +128,12 @@ def qos_record(profile: QoSProfile) -> QosProfileRecord:
 
 
 def subscription_qos(offered: list[QoSProfile], depth: int) -> QoSProfile:
-    """Reliable/volatile keep-last ``depth``, unless every publisher offers less (as rosbag2 adapts):
+    """Reliable/volatile keep-last ``depth`` (0: keep all), unless every publisher offers less (as rosbag2 adapts):
     best effort when all publishers are best effort (a reliable reader would match none of them),
     transient local when all are (so late-joined history is recorded too)."""
     all_best_effort = bool(offered) and all(p.reliability == ReliabilityPolicy.BEST_EFFORT for p in offered)
     all_latched = bool(offered) and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST if depth else HistoryPolicy.KEEP_ALL, depth=depth or 1,
                       reliability=ReliabilityPolicy.BEST_EFFORT if all_best_effort else ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if all_latched else DurabilityPolicy.VOLATILE)
 
@@ -136,10 +147,10 @@ def message_class(type_name: str) -> type:
 class RecorderNode(Node):
     """Subscribes to the matching topics and writes them to one bag; ``close()`` finalises it."""
 
-    def __init__(self, stop: threading.Event) -> None:
+    def __init__(self) -> None:
         super().__init__(NODE_NAME, namespace=NODE_NAMESPACE)
         self.config = RecorderConfig.declare(self)
-        self._stop = stop
+        self.write_error: str | None = None
         self._writer = BagWriter(self.config.bag_dir, WriterOptions(self.config.chunk_size_bytes,
                                                                    self.config.compression))
         self._recorded: dict[str, Any] = {}
@@ -147,9 +158,15 @@ class RecorderNode(Node):
         self._closed = False
         self._reported: dict[str, int] | None = None
         self._continuity: dict[str, StampContinuity] = {}
-        self._lost: dict[str, int] = {}
         self.pub_subscriptions = self.create_publisher(DiagnosticArray, SUBSCRIPTIONS_TOPIC, LATCHED)
+        self.pub_clock = self.create_publisher(Clock, T.RECORDER_CLOCK.name, QoSProfile(depth=10))
+        self._clocks = 0
+        self._newest_clock: bytes | None = None
+        self._reported_clock: bytes | None = None
+        # the last ticks of a run are reported too, not only every clock_every_ticks-th
+        self.create_timer(CLOCK_REPORT_PERIOD_S, self._report_clock)
         self.create_timer(self.config.discovery_period_s, self._discover)
+        self.create_timer(MATCH_POLL_S, self._report_matches)
         self.get_logger().info(f"recording {self.config.topics_regex.pattern!r} into {self.config.bag_dir}")
         self._discover()
 
@@ -160,8 +177,8 @@ class RecorderNode(Node):
 
     def _discover(self) -> None:
         for topic, types in self.get_topic_names_and_types():
-            if (topic in self._recorded or topic in self._rejected or topic == self.pub_subscriptions.topic_name
-                    or not self.config.topics_regex.match(topic)):
+            if (topic in self._recorded or topic in self._rejected or not self.config.topics_regex.match(topic)
+                    or topic in (self.pub_subscriptions.topic_name, self.pub_clock.topic_name)):
                 continue
             if len(types) != 1:
                 self._reject(topic, f"has {len(types)} types {types}; a bag topic has one")
@@ -169,7 +186,7 @@ class RecorderNode(Node):
             self._subscribe(topic, types[0])
         self._report_matches()
 
-    def _report_matches(self, *_: Any) -> None:
+    def _report_matches(self) -> None:
         """Publish how many publishers each recorded topic's reader has matched, when that changed:
         what a lockstep simulator waits for before tick 0 (the graph's view can show a subscription
         seconds before a writer's samples reach it under load)."""
@@ -203,22 +220,18 @@ class RecorderNode(Node):
             self._reject(topic, str(err))
             return
         continuity = self._continuity.setdefault(topic, StampContinuity()) if type_name in STAMPED_TYPES else None
+        # no QoS event callbacks (matched, message lost): with the EventsExecutor of rclpy 7.1.6 taking a
+        # sample-lost event deadlocks against the reader's lock held by the DDS thread that raised it
+        # (a recorder hung at its stop that way); matches are polled instead, losses seen in the stamps
         self._recorded[topic] = self.create_subscription(
             cls, topic, self._callback(channel, topic, continuity), subscription_qos(offered, self.config.qos_depth),
-            raw=True, event_callbacks=SubscriptionEventCallbacks(
-                matched=self._report_matches, message_lost=lambda info, t=topic: self._on_lost(t, info)))
+            raw=True)
         self.get_logger().info(f"recording {topic} [{type_name}]")
-
-    def _on_lost(self, topic: str, info: Any) -> None:
-        """DDS says messages of ``topic`` will never arrive (a writer dropped them from its history
-        before this reader had them)."""
-        self._lost[topic] = self._lost.get(topic, 0) + info.total_count_change
-        self.get_logger().error(f"{topic}: {info.total_count_change} messages lost before they reached the bag "
-                                f"({self._lost[topic]} so far)")
 
     def _callback(self, channel: int, topic: str, continuity: StampContinuity | None) -> Callable[[bytes], None]:
         write, now_ns = self._writer.write, time.time_ns
         observe = continuity.observe if continuity is not None else None
+        is_clock = topic == T.CLOCK.name
 
         def on_message(data: bytes) -> None:
             if observe is not None:
@@ -229,8 +242,18 @@ class RecorderNode(Node):
                 write(channel, data, now_ns())
             except OSError as err:  # disk full, file gone: stop cleanly instead of dying mid-callback
                 self.get_logger().error(f"cannot write {topic} to {self.config.bag_dir}: {err}; stopping")
-                self._stop.set()
+                self.write_error = str(err)
+            if is_clock:
+                self._clocks += 1
+                self._newest_clock = data
+                if self._clocks % self.config.clock_every_ticks == 0:
+                    self._report_clock()
         return on_message
+
+    def _report_clock(self) -> None:
+        if self._newest_clock is not None and self._newest_clock is not self._reported_clock:
+            self._reported_clock = self._newest_clock
+            self.pub_clock.publish(self._newest_clock)       # the same Clock bytes: what was written
 
     def close(self, reason: str) -> None:
         """Finalise the bag, write counts.json and log the counts per topic. Idempotent."""
@@ -243,21 +266,23 @@ class RecorderNode(Node):
         counts = self._writer.counts()
         # stamp gaps of the per-tick topics (those stamped every /clock period): a diagnostic published
         # on a timer has no fixed step to miss
-        clock = self._continuity.get("/clock")
+        clock = self._continuity.get(T.CLOCK.name)
         tick_ns = clock.period_ns if clock is not None else None
-        gaps = {t: {"missing": c.missing, "gaps": c.gaps} for t, c in sorted(self._continuity.items())
-                if c.missing and tick_ns is not None and c.period_ns == tick_ns}
+        per_tick = {t: c for t, c in sorted(self._continuity.items()) if tick_ns is not None and c.period_ns == tick_ns}
+        gaps = {t: {"missing": c.missing, "gaps": c.gaps} for t, c in per_tick.items() if c.missing}
+        # a per-tick topic whose last stamp is older than the newest per-tick stamp lacks the ticks in
+        # between (the tick in flight when the graph stopped may lack its answers: at most 1 each)
+        newest = max((c.last_ns for c in per_tick.values()), default=0)
+        lost = {t: c.missing + (newest - c.last_ns) // tick_ns for t, c in per_tick.items()}
+        lost = {t: n for t, n in lost.items() if n}
         report = {"bag": str(self.config.bag_dir), "stopped_by": reason, "message_count": meta.message_count,
                   "duration_s": meta.duration_ns * 1e-9,
                   "topics": {spec.name: {"type": spec.type, "messages": n} for spec, n in meta.topics},
-                  "not_recorded": sorted(self._rejected),
-                  "lost": dict(sorted(self._lost.items())), "stamp_gaps": gaps}
+                  "not_recorded": sorted(self._rejected), "lost": lost, "stamp_gaps": gaps}
         (self.config.bag_dir / COUNTS_FILE).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
-        if self._lost:
-            self.get_logger().error(f"messages lost before they reached the bag: {dict(sorted(self._lost.items()))}")
-        if gaps:
-            self.get_logger().warning("stamps missing between consecutive messages (lost, or never published): "
-                                      + ", ".join(f"{t} {g['missing']} in {g['gaps']} gaps" for t, g in gaps.items()))
+        if lost:
+            self.get_logger().error("per-tick messages missing from the bag (lost, or never published), from their "
+                                    "stamps: " + ", ".join(f"{t} {n}" for t, n in lost.items()))
         listing = ", ".join(f"{t}={n}" for t, n in sorted(counts.items())) or "no topics"
         self.get_logger().info(f"stopped ({reason}): {meta.message_count} messages in {self.config.bag_dir}: {listing}")
 
@@ -271,35 +296,22 @@ def _drain(executor: Any, node: RecorderNode) -> None:
         executor.spin_once(timeout_sec=DRAIN_IDLE_S)
 
 
-def main(args: list[str] | None = None) -> int:
-    """Init, spin until SIGINT/SIGTERM (or a write error), drain, finalise, shut down."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop, reason = threading.Event(), ["error"]
+def _record(node: RecorderNode, executor: Any, stop: Any) -> None:
+    """Spin until SIGINT/SIGTERM or a write error, take what is still queued, finalise the bag."""
+    while not stop.is_set() and node.write_error is None:
+        executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+    _drain(executor, node)
+    node.close(stop.reason or "error")
 
-    def on_signal(signum: int, _frame: Any) -> None:
-        reason[0] = signal.Signals(signum).name
-        stop.set()
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    logger = rclpy.logging.get_logger(f"{NODE_NAMESPACE[1:]}.{NODE_NAME}")
+
+def _make_node() -> RecorderNode:
     try:
-        node = RecorderNode(stop)
+        return RecorderNode()
     except (RecorderConfigError, BagError) as err:
-        logger.error(str(err))
-        rclpy.try_shutdown()
-        return 2
-    executor = EventsExecutor()
-    executor.add_node(node)
-    try:
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
-        _drain(executor, node)
-        node.close(reason[0])
-    except BagError as err:
-        logger.error(str(err))
-        return 2
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+        raise StartupError(str(err)) from None
+
+
+def main(args: list[str] | None = None) -> int:
+    """Init, record until SIGINT/SIGTERM (or a write error), drain, finalise, shut down."""
+    return run_node(_make_node, args, logger_name=f"{NODE_NAMESPACE[1:]}.{NODE_NAME}", loop=_record,
+                    exit_budget_s=EXIT_BUDGET_S)

@@ -25,8 +25,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .calibration import (CalibrationData, CalibrationFitError, CalibrationResult, app_b_sum_v,
-                          direction_sensitivities_v_per_nm, fit_calibration, loaded_mask)
+from .calibration import (
+    CalibrationData,
+    CalibrationFitError,
+    CalibrationResult,
+    app_b_sum_v,
+    direction_sensitivities_v_per_nm,
+    fit_calibration,
+    loaded_mask,
+)
 from .calibration_run import RecordingError, RunConfig, calibration_data, joint_models, read_bag
 from .estimator import CalibrationError, TorqueEstimator, save_calibrations
 

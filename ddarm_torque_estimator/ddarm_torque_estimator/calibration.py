@@ -26,11 +26,17 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-
 from ddarm_description.motors import THREE_PHASE_FACTOR, MotorSpec, SensorSpec
 
-from .estimator import (PHASE_SHIFTS_RAD, Calibration, RippleTerm, TorqueEstimator, flow_correct,
-                        torque_weights, uncalibrated)
+from .estimator import (
+    PHASE_SHIFTS_RAD,
+    Calibration,
+    RippleTerm,
+    TorqueEstimator,
+    flow_correct,
+    torque_weights,
+    uncalibrated,
+)
 
 ALTERNATING_ITERATIONS = 6
 """Kt_± and the ripple are fitted alternately; the coupling is the ripple amplitude (a few %), so the

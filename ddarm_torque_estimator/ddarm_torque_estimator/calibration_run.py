@@ -31,14 +31,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-
 from ddarm_description.motors import MotorSpec, SensorSpec
+
+from ddarm_description import topics as T
 
 if TYPE_CHECKING:   # the simulator (PyBullet) is imported only by the functions that run it
     from ddarm_sim.simulation import SimConfig
 
-JOINT_STATES = "/ddarm/joint_states"
-TRUE_JOINT_STATES = "/ddarm/sim/true_joint_states"
+JOINT_STATES = T.JOINT_STATES.name
+TRUE_JOINT_STATES = T.TRUE_JOINT_STATES.name
 PHASE_NAMES = ("phase_a", "phase_b", "phase_c")
 JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
 
@@ -50,11 +51,11 @@ spacing is at least 4x larger, a locked joint creeps by far less)."""
 
 
 def phase_currents_topic(joint: str) -> str:
-    return f"/ddarm/{joint}/phase_currents"
+    return T.PHASE_CURRENTS.name_for(joint)
 
 
 def command_topic(joint: str) -> str:
-    return f"/ddarm/{joint}/current_command/stamped"
+    return T.CURRENT_COMMAND_STAMPED.name_for(joint)
 
 
 @dataclass(frozen=True)
@@ -195,9 +196,8 @@ def _joint_state(stamp_ns: int, names, position=(), velocity=(), effort=()):
 def write_bag(recording: Recording, bag_dir: str | Path) -> dict[str, int]:
     """Write the recording as a rosbag2 MCAP bag (``ddarm_tools.bag.BagWriter``); returns the
     message count per topic. Log time = stamp (the run has no wall clock worth keeping)."""
-    from rclpy.serialization import serialize_message
-
     from ddarm_tools.bag import BagWriter, QosProfileRecord, TopicSpec
+    from rclpy.serialization import serialize_message
 
     r = recording
     qos = (QosProfileRecord(),)   # reliable, volatile, keep-last 100: the contract's default

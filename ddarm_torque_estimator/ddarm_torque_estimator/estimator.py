@@ -29,7 +29,6 @@ from typing import Any, Mapping
 
 import numpy as np
 import yaml
-
 from ddarm_description.errors import ParameterError
 from ddarm_description.motors import THREE_PHASE_FACTOR, MotorSpec, SensorSpec
 

@@ -27,35 +27,40 @@ from __future__ import annotations
 import logging
 import math
 import os
-import signal
 import sys
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import rclpy
+from ddarm_description.parameters import declared
+from ddarm_description.ros_node import StartupError, run_node
+from ddarm_description.ros_parameters import declare, on_change
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from ddarm_description.parameters import declared
-from ddarm_description.ros_parameters import declare, on_change
+from ddarm_description import topics as T
 
 from .calibration_run import joint_models
-from .estimator import (FAULT_NONFINITE, FAULT_RESIDUAL, FAULT_SATURATED, Calibration, CalibrationError,
-                        ResidualPersistence,
-                        TorqueEstimator, load_calibrations, uncalibrated)
+from .estimator import (
+    FAULT_NONFINITE,
+    FAULT_RESIDUAL,
+    FAULT_SATURATED,
+    Calibration,
+    CalibrationError,
+    ResidualPersistence,
+    TorqueEstimator,
+    load_calibrations,
+    uncalibrated,
+)
 from .matcher import StampMatcher
 
 NODE_NAME = "estimator"
-NAMESPACE = "/ddarm"
+NAMESPACE = T.NAMESPACE
 PACKAGE = "ddarm_torque_estimator"
 SPIN_TIMEOUT_S = 0.1
 LOG_THROTTLE_S = 1.0
@@ -100,10 +105,6 @@ class EstimatorParameters:
         if len(set(self.joints)) != len(self.joints):
             return f"joints must be distinct, got {list(self.joints)}"
         return None
-
-
-class StartupError(RuntimeError):
-    """The node cannot start; the message says why (logged by ``main``)."""
 
 
 def resolve_calibration_path(name: str) -> Path:
@@ -167,15 +168,15 @@ class EstimatorNode(Node):
         self._period = {"malformed": 0, "dropped": 0, "busy_s": 0.0, "max_s": 0.0, "count": 0}
         self._last_error_log: dict[str, float] = {}
         for joint in self._joints.values():
-            joint.publisher = self.create_publisher(Float64, f"/ddarm/{joint.name}/torque_estimate", qos)
+            joint.publisher = self.create_publisher(Float64, T.TORQUE_ESTIMATE.name_for(joint.name), qos)
         # transient local: a torque servo waits for every stamp, so one whose reader matches a moment
         # late gets the first estimates from the history (docs/INTERFACES.md)
-        self._estimates_pub = self.create_publisher(JointState, "/ddarm/torque_estimates",
+        self._estimates_pub = self.create_publisher(JointState, T.TORQUE_ESTIMATES.name,
                                                     qos_with(DurabilityPolicy.TRANSIENT_LOCAL))
-        self._status_pub = self.create_publisher(DiagnosticArray, "/ddarm/estimator/status", qos)
-        self.create_subscription(JointState, "/ddarm/joint_states", self._on_joint_states, qos)
+        self._status_pub = self.create_publisher(DiagnosticArray, T.ESTIMATOR_STATUS.name, qos)
+        self.create_subscription(JointState, T.JOINT_STATES.name, self._on_joint_states, qos)
         for j in p.joints:
-            self.create_subscription(JointState, f"/ddarm/{j}/phase_currents", self._phase_callback(j), qos)
+            self.create_subscription(JointState, T.PHASE_CURRENTS.name_for(j), self._phase_callback(j), qos)
         self.create_timer(p.status_period_s, self._publish_status)
         state = "calibrated" if all(j.calibrated for j in self._joints.values()) else "UNCALIBRATED"
         self.get_logger().info(f"estimating {', '.join(p.joints)} ({state}: {self._calibration_note})")
@@ -246,14 +247,14 @@ class EstimatorNode(Node):
             index = [names.index(j) for j in self.params.joints] if all(j in names for j in self.params.joints) else None
             self._index_cache = (names, index)
         if index is None or len(msg.position) != len(names):
-            self._malformed_input("/ddarm/joint_states", f"names {list(names)} with {len(msg.position)} positions; "
+            self._malformed_input(T.JOINT_STATES.name, f"names {list(names)} with {len(msg.position)} positions; "
                                   f"need every joint of {list(self.params.joints)} with a position")
             return
         position = msg.position
         self._offer(JOINT_STATES_KEY, msg, [float(position[i]) for i in index])
 
     def _phase_callback(self, joint: str):
-        topic = f"/ddarm/{joint}/phase_currents"
+        topic = T.PHASE_CURRENTS.name_for(joint)
 
         def on_phase_currents(msg: JointState) -> None:
             if len(msg.position) != 3:
@@ -370,27 +371,7 @@ def _status(level: int, name: str, message: str, hardware_id: str, values: dict[
 
 def main(args: list[str] | None = None) -> int:
     """Init, spin until SIGINT/SIGTERM, shut down. Exit 2 when the node refuses to start."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = threading.Event()
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    logger = rclpy.logging.get_logger(f"{NAMESPACE.strip('/')}.{NODE_NAME}")
-    try:
-        node = EstimatorNode()
-    except StartupError as exc:
-        logger.error(f"not starting: {exc}")
-        rclpy.try_shutdown()
-        return 2
-    executor = EventsExecutor()
-    executor.add_node(node)
-    try:
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(EstimatorNode, args, logger_name=f"{NAMESPACE.strip('/')}.{NODE_NAME}")
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .calibration import CalibrationData, direction_sensitivities_v_per_nm, variation_pct_of_mean
-from .calibration_run import RunConfig, position_seed, joint_models, position_grid, run, segment
+from .calibration_run import RunConfig, joint_models, position_grid, position_seed, run, segment
 from .estimator import Calibration, TorqueEstimator, load_calibrations
 
 if TYPE_CHECKING:
@@ -167,6 +167,7 @@ def fig77_asymmetry(calibration: Calibration, joint: str, *, seed: int = 2, posi
                     sim: SimConfig | None = None) -> list[AsymmetryRow]:
     """Direction sensitivities at ``positions`` rotor angles 1 electrical period / positions apart."""
     from ddarm_sim.simulation import SimConfig
+
     from ddarm_description import load_arm
 
     base = sim if sim is not None else SimConfig()

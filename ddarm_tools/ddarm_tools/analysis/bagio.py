@@ -24,6 +24,8 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from ddarm_description import topics as T
+
 from .errors import AnalysisInputError
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
@@ -34,19 +36,19 @@ PROGRESS_STEP = 0.1
 
 # Topic names of docs/INTERFACES.md, plus those the lead has announced (estimator, commander,
 # drive status: position = winding temperature in °C per joint).
-JOINT_STATES = "/ddarm/joint_states"
-TRUE_JOINT_STATES = "/ddarm/sim/true_joint_states"
-TORQUE_ESTIMATES = "/ddarm/torque_estimates"
-REFERENCES = "/ddarm/commander/references"
-DRIVE_STATUS = "/ddarm/sim/drive_status"
+JOINT_STATES = T.JOINT_STATES.name
+TRUE_JOINT_STATES = T.TRUE_JOINT_STATES.name
+TORQUE_ESTIMATES = T.TORQUE_ESTIMATES.name
+REFERENCES = T.COMMANDER_REFERENCES.name
+DRIVE_STATUS = T.DRIVE_STATUS.name
 
 
 def phase_currents_topic(joint: str) -> str:
-    return f"/ddarm/{joint}/phase_currents"
+    return T.PHASE_CURRENTS.name_for(joint)
 
 
 def current_command_topic(joint: str) -> str:
-    return f"/ddarm/{joint}/current_command/stamped"
+    return T.CURRENT_COMMAND_STAMPED.name_for(joint)
 
 
 @dataclass(frozen=True)

@@ -14,10 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ddarm_description import topics as T
+
 from .accel_sets import PlanarDynamics, acceleration_matrix
 from .errors import DesignInputError
 
-JOINT_STATES_TOPIC = "/ddarm/joint_states"
+JOINT_STATES_TOPIC = T.JOINT_STATES.name
 UNIFORM_SAMPLING_TOLERANCE = 1e-3
 """Largest relative spread of the sample intervals accepted for (2.37): a 0.1 % jitter of dt
 changes the second difference by ~0.2 %, below the few-percent agreement being tested."""

@@ -15,14 +15,12 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Callable
 
+from ddarm_description import topics as T
 from ddarm_tools.analysis import cli as analysis_cli
 
 from .definition import JOINTS, Experiment, ExperimentError, arm_name
 from .graph import Graph, executable
 
-RECORDER = "/ddarm/recorder"
-ESTIMATOR = "/ddarm/estimator"
-COMMANDER = "/ddarm/commander"
 PROGRESS_PERIOD_S = 5.0
 """Wall period of the simulator's progress lines in a run (the runner reports at least every 10 s)."""
 _PROGRESS_LINE = re.compile(rb"progress: ([0-9.]+) s")
@@ -91,7 +89,7 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     recorder = graph.add("recorder", "ddarm_tools", "recorder_node",
                          {"output_dir": str(run_dir), "bag_name": "bag", "qos_depth": 1000})
     servos = [graph.add(f"servo_{joint}", "ddarm_control", "servo_node",
-                        {"use_sim_time": True, "arm": arm, "joint": joint, **params}, namespace=f"/ddarm/{joint}")
+                        {"use_sim_time": True, "arm": arm, "joint": joint, **params}, namespace=f"{T.NAMESPACE}/{joint}")
               for joint, params in experiment.servos.items()]
     others = []
     if experiment.commander is not None:
@@ -103,13 +101,11 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     if experiment.estimator is not None:
         others.append(graph.add("estimator", "ddarm_torque_estimator", "estimator_node",
                                 {"use_sim_time": True, **experiment.estimator}))
-    # the estimator and the commander must hear tick 0: servos wait for each tick's estimate and
-    # reference, and the simulator stops waiting for a joint after lockstep_timeout_s
-    listeners = {"startup_listeners": [RECORDER]}
-    if experiment.estimator is not None:
-        listeners["startup_sensor_listeners"] = [ESTIMATOR]
-    if experiment.commander is not None:
-        listeners["startup_state_listeners"] = [COMMANDER]
+    # who must hear tick 0 (servos wait for each tick's estimate and reference; the simulator stops
+    # waiting for a joint after lockstep_timeout_s)
+    present = [T.RECORDER_NODE] + ([T.ESTIMATOR_NODE] if experiment.estimator is not None else []) + (
+        [T.COMMANDER_NODE] if experiment.commander is not None else [])
+    listeners = T.startup_wiring(present)
     sim_params = {"expected_joints": [j for j in JOINTS if j in experiment.servos],
                   "progress_period_s": PROGRESS_PERIOD_S, **listeners, **experiment.sim, "duration_s": duration}
     sim = graph.add("sim", "ddarm_sim", "sim_node", sim_params)
