@@ -8,6 +8,10 @@
   <license>Apache-2.0</license>
 
   <exec_depend>ddarm_description</exec_depend>
+  <exec_depend>ddarm_sim</exec_depend>
+  <exec_depend>ddarm_control</exec_depend>
+  <exec_depend>ddarm_torque_estimator</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>

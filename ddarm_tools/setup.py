@@ -26,6 +26,9 @@ setup(
             'recorder_node = ddarm_tools.recorder_node:main',
             'ddarm_tools = ddarm_tools.cli:main',
             'ddarm-analyze = ddarm_tools.analysis.cli:main',
+            'calibrate = ddarm_tools.calibration.calibrate:main',
+            'calibration_run = ddarm_tools.calibration.run:main',
+            'sim_acceptance = ddarm_tools.calibration.sim_acceptance:main',
         ],
     },
 )

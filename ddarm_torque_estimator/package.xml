@@ -9,8 +9,6 @@
 
   <exec_depend>ddarm_description</exec_depend>
   <!-- calibration_run and sim_acceptance run the simulator core; the bags use ddarm_tools.bag -->
-  <exec_depend>ddarm_sim</exec_depend>
-  <exec_depend>ddarm_tools</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rclpy</exec_depend>

@@ -22,9 +22,6 @@ setup(
     entry_points={
         'console_scripts': [
             'estimator_node = ddarm_torque_estimator.estimator_node:main',
-            'calibrate = ddarm_torque_estimator.calibrate:main',
-            'calibration_run = ddarm_torque_estimator.calibration_run:main',
-            'sim_acceptance = ddarm_torque_estimator.sim_experiments:main',
         ],
     },
 )

@@ -25,7 +25,7 @@ done
 bash "$root/scripts/setup.sh"
 # shellcheck disable=SC1091
 . "$root/scripts/env.sh"
-bin="$root/install/ddarm_torque_estimator/lib/ddarm_torque_estimator"
+bin="$root/install/ddarm_tools/lib/ddarm_tools"
 mkdir -p "$out"
 bag="$out/calibration_run_seed$seed"
 yaml="$out/calibration_seed$seed.yaml"

@@ -304,6 +304,19 @@ class ArmModel:
                                      "no motor and no motor_constant_nm_per_sqrt_w")
         return np.array(out)
 
+    def joint_motors(self, joints=None) -> dict:
+        """The catalogue motor (``MotorSpec``) of each named joint (default: every joint); a name the
+        arm does not have, or a joint without a catalogue motor, raises ValueError naming it."""
+        by_name = {j.name: j for j in self.params.joints}
+        joints = tuple(by_name) if joints is None else tuple(joints)
+        unknown = [j for j in joints if j not in by_name]
+        if unknown:
+            raise ValueError(f"arm {self.name} has no joint {unknown} (joints: {list(by_name)})")
+        missing = [j for j in joints if by_name[j].motor is None]
+        if missing:
+            raise ValueError(f"arm {self.name}: joint {missing} has no catalogue motor")
+        return {j: self.catalogue.motor(by_name[j].motor) for j in joints}
+
     # ------------------------------------------------------------------- limits
     def relative_angle(self, q) -> float:
         """θ_b - θ_a: forearm (or distal link) angle relative to the upper arm (rad)."""

@@ -170,3 +170,26 @@ def test_every_cited_section_exists():
                 dangling.append(f"{name}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(1)}.md#{m.group(2)}")
     assert not dangling, "\n".join(dangling)
     assert citations > 0
+
+
+def _ddarm_imports(package: str) -> set[str]:
+    import ast
+    found = set()
+    for path in (ROOT / package / package).rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [node.module] if isinstance(node, ast.ImportFrom) and node.module and node.level == 0 else [])
+            found |= {n.split(".")[0] for n in names if n.startswith("ddarm_")}
+    return found - {package}
+
+
+@pytest.mark.parametrize("name", PACKAGES)
+def test_a_package_imports_only_the_ddarm_packages_it_depends_on(name):
+    """The layering: ddarm_description under everything; the simulator, control and the estimator
+    on it alone (the estimator's calibration tooling, which drives the simulator and bags, is in
+    ddarm_tools); ddarm_tools on top."""
+    xml = ET.parse(ROOT / name / "package.xml").getroot()
+    declared = {d.text for d in xml.findall("exec_depend") if d.text.startswith("ddarm_")}
+    assert _ddarm_imports(name) <= declared, f"{name} imports {_ddarm_imports(name) - declared} undeclared"
+    if name in ("ddarm_sim", "ddarm_control", "ddarm_torque_estimator"):
+        assert declared == {"ddarm_description"}, declared

@@ -43,9 +43,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from ddarm_description import load_arm
 from ddarm_description import topics as T
 
-from .calibration_run import joint_models
 from .estimator import (
     FAULT_NONFINITE,
     FAULT_RESIDUAL,
@@ -143,7 +143,8 @@ class EstimatorNode(Node):
         super().__init__(NODE_NAME, namespace=NAMESPACE, **kwargs)
         try:
             self.params = declare(self, EstimatorParameters)
-            self._motors, self._sensors = joint_models(self.params.arm, self.params.joints)
+            arm = load_arm(self.params.arm)
+            self._motors, self._sensors = arm.joint_motors(self.params.joints), arm.catalogue.sensors
         except ValueError as exc:
             raise StartupError(str(exc)) from None
         # The core logs every non-finite sample; at 1 kHz the node's throttled log replaces that.

@@ -22,7 +22,7 @@ servos:
 commander: {profile: hold, start: immediate, torque_profile: staircase, torque_amplitude: [150.0, 60.0, 60.0],
             torque_levels: 5, torque_hold_s: 0.025, duration_s: 26.0}
 analyses:
-  - {command: calibrate, package: ddarm_torque_estimator}
+  - {command: calibrate, package: ddarm_tools}
 rows:
   yt.cal.cw: calibrate
   yt.cal.ccw: calibrate

@@ -31,7 +31,7 @@ class Analysis:
     package: str = ""
     """Empty: ``command`` is a ddarm-analyze subcommand. Otherwise an installed executable of that
     package taking ``--bag BAG --out DIR`` and writing DIR/metrics.json as ddarm-analyze does (e.g.
-    ddarm_torque_estimator's ``calibrate``); it runs as its own process."""
+    ddarm_tools' ``calibrate``); it runs as its own process."""
 
     @property
     def name(self) -> str:

@@ -4,16 +4,19 @@ The short forms run in CI; the full sweep (the shipped run's size, 0.25 deg step
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
+from ddarm_tools.calibration import calibrate
+from ddarm_tools.calibration import run as calibration_run
+from ddarm_tools.calibration.run import RunConfig, read_bag, segment, write_bag
+from ddarm_tools.calibration.sim_acceptance import SweepConfig, fig77_asymmetry, fig78_sweep
+from ddarm_torque_estimator.estimator import load_calibrations
 
 from ddarm_description import load_arm
-from ddarm_torque_estimator import calibrate, calibration_run
-from ddarm_torque_estimator.calibration_run import RunConfig, read_bag, segment, write_bag
-from ddarm_torque_estimator.estimator import load_calibrations
-from ddarm_torque_estimator.sim_experiments import SweepConfig, fig77_asymmetry, fig78_sweep
 
-from estimator_testutil import ROOT
+ROOT = Path(__file__).resolve().parents[2]
 
 SHIPPED = ROOT / "ddarm_torque_estimator/config/calibration_mit_3dof.yaml"
 UNCORRECTED_RANGE_PCT = (3.0, 10.0)

@@ -1,12 +1,12 @@
-"""`ddarm_torque_estimator calibrate`: fit the torque-estimator calibration from a recorded run.
+"""`ddarm_tools calibrate`: fit the torque-estimator calibration from a recorded run.
 
-    ros2 run ddarm_torque_estimator calibrate BAG --output calibration.yaml [--joints joint2 ...]
-    ros2 run ddarm_torque_estimator calibrate --bag BAG --out DIR      # also metrics, plots, report
+    ros2 run ddarm_tools calibrate BAG --output calibration.yaml [--joints joint2 ...]
+    ros2 run ddarm_tools calibrate --bag BAG --out DIR      # also metrics, plots, report
 
 BAG is a calibration run in the rosbag2 MCAP layout: ``calibration_run`` writes one (see its
 docstring for the topics and the procedure), and the ``torque_calibration`` experiment records one
 from the ROS graph (a turning fixture, docs/EXPERIMENTS.md). For each joint the settled
-zero-current and loaded samples are selected (``calibration_run.segment``),
+zero-current and loaded samples are selected (``ddarm_tools.calibration.run.segment``),
 ``calibration.fit_calibration`` fits offsets, gains, phase order, commutation offset, Kt per
 direction and the ripple harmonics, and the before/after error statistics are printed. All joints
 are written to one YAML file, which the estimator node loads (parameter ``calibration_file``).
@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .calibration import (
+from ddarm_torque_estimator.calibration import (
     CalibrationData,
     CalibrationFitError,
     CalibrationResult,
@@ -34,8 +34,8 @@ from .calibration import (
     fit_calibration,
     loaded_mask,
 )
-from .calibration_run import RecordingError, RunConfig, calibration_data, joint_models, read_bag
-from .estimator import CalibrationError, TorqueEstimator, save_calibrations
+from .run import RecordingError, RunConfig, calibration_data, joint_models, read_bag
+from ddarm_torque_estimator.estimator import CalibrationError, TorqueEstimator, save_calibrations
 
 FIG77_JOINT = "joint2"
 """The thesis rows of fig. 7-7 come from the 25 cm motor with App. B's 9 pole pairs."""

@@ -25,9 +25,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .calibration import CalibrationData, direction_sensitivities_v_per_nm, variation_pct_of_mean
-from .calibration_run import RunConfig, joint_models, position_grid, position_seed, run, segment
-from .estimator import Calibration, TorqueEstimator, load_calibrations
+from ddarm_torque_estimator.calibration import CalibrationData, direction_sensitivities_v_per_nm, variation_pct_of_mean
+from .run import RunConfig, joint_models, position_grid, position_seed, run, segment
+from ddarm_torque_estimator.estimator import Calibration, TorqueEstimator, load_calibrations
 
 if TYPE_CHECKING:
     from ddarm_sim.simulation import SimConfig

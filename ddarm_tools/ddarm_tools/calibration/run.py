@@ -18,7 +18,7 @@ run is stamped n · tick_ns) although the simulator is reset at every position.
 Which samples are settled, zero-current or loaded is derived from the recording alone
 (``segment``), so a bag recorded from the real sim node by the same procedure calibrates the same way.
 
-CLI: ``ros2 run ddarm_torque_estimator calibration_run --output runs/calibration/seed0 --seed 0``.
+CLI: ``ros2 run ddarm_tools calibration_run --output runs/calibration/seed0 --seed 0``.
 """
 from __future__ import annotations
 
@@ -316,7 +316,7 @@ def segment(recording: Recording, joint: int, settle_ticks: int):
 
 def calibration_data(recording: Recording, joint: int, settle_ticks: int):
     """The core's CalibrationData for one joint of a recording."""
-    from .calibration import CalibrationData, CalibrationFitError
+    from ddarm_torque_estimator.calibration import CalibrationData, CalibrationFitError
 
     zero, loaded = segment(recording, joint, settle_ticks)
     name = recording.joint_names[joint]
@@ -333,16 +333,7 @@ def joint_models(arm_name: str, joints: tuple[str, ...]) -> tuple[dict[str, Moto
     from ddarm_description import load_arm
 
     arm = load_arm(arm_name)
-    by_name = {j.name: j for j in arm.params.joints}
-    unknown = [j for j in joints if j not in by_name]
-    if unknown:
-        raise ValueError(f"arm {arm_name} has no joint {unknown} (joints: {list(by_name)})")
-    motors = {}
-    for j in joints:
-        if by_name[j].motor is None:
-            raise ValueError(f"arm {arm_name}: joint {j} has no catalogue motor")
-        motors[j] = arm.catalogue.motor(by_name[j].motor)
-    return motors, arm.catalogue.sensors
+    return arm.joint_motors(joints), arm.catalogue.sensors
 
 
 def main(argv: list[str] | None = None) -> int:
