@@ -10,9 +10,8 @@ import math
 import time
 
 import numpy as np
-
-from ddarm_description.motors import load_catalogue
-from ddarm_torque_estimator.estimator import RippleTerm, TorqueEstimator, uncalibrated
+from ddarm_description.motors import RippleHarmonic, load_catalogue
+from ddarm_torque_estimator.estimator import TorqueEstimator, uncalibrated
 
 
 def _best_rate(fn, samples_per_call: int, min_time_s: float) -> float:
@@ -40,7 +39,7 @@ def main() -> None:
     motor, sensors = cat.motor("bl25"), cat.sensors
     # Two ripple terms as a fitted calibration has, so the benchmark includes the Kt(θ) correction.
     cal = uncalibrated(motor, sensors, "joint2").with_changes(
-        ripple=(RippleTerm(motor.poles, 0.04, 0.3), RippleTerm(motor.stator_slots, 0.03, 1.7)))
+        ripple=(RippleHarmonic(motor.poles, 0.04, 0.3), RippleHarmonic(motor.stator_slots, 0.03, 1.7)))
     est = TorqueEstimator(cal, sensors)
     rng = np.random.default_rng(0)
     theta = rng.uniform(0, 2 * math.pi, args.block)

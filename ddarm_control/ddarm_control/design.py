@@ -46,10 +46,7 @@ class CurrentLoop:
 
     @classmethod
     def from_drive(cls, drive: DriveModel) -> "CurrentLoop":
-        loop_gain_ohm = drive.current_feedback_gain_v_per_a * drive.pwm_gain_v_per_v
-        loop_resistance_ohm = drive.motor.phase_resistance_ohm + loop_gain_ohm
-        return cls(drive.kt_nm_per_a, drive.phase_inductance_h / loop_resistance_ohm,
-                   loop_gain_ohm / loop_resistance_ohm)
+        return cls(drive.kt_nm_per_a, drive.current_loop_time_constant_s, drive.current_loop_dc_gain)
 
     @property
     def amps_per_nm(self) -> float:

@@ -102,7 +102,7 @@ class JointServo:
         self.loop = CurrentLoop.from_drive(self.drive)
         self.lower_rad = float(self.arm.lower[self.index])
         self.upper_rad = float(self.arm.upper[self.index])
-        self.nominal_configuration = nominal_configuration(self.arm)
+        self.nominal_configuration = self.arm.nominal_configuration()
         self._configuration = self.nominal_configuration.copy()
         self._mode = Mode(params.mode)
         self._reference: _Reference | None = None
@@ -484,10 +484,3 @@ class JointServo:
         self._last_output_a = command
         return ServoOutput(command, error, saturated, self._mode, rejected, self._stale)
 
-
-def nominal_configuration(arm: ArmModel) -> np.ndarray:
-    """Mid-range of every joint: the configuration the unscheduled gains are designed at."""
-    q = 0.5 * (arm.lower + arm.upper)
-    if not arm.within_limits(q):
-        raise ValueError(f"{arm.name}: the joint mid-ranges {q.tolist()} violate the relative limits")
-    return q

@@ -23,12 +23,10 @@ import numpy as np
 
 from ddarm_description import DriveModel, load_arm
 
-from .laws import JointServo, nominal_configuration
+from .laws import JointServo
 from .params import Mode, ServoParameters
 from .ticks import Measurement, TickInputs
 
-TACH_RIPPLE_PER_REVOLUTION = 41
-"""Tach ripple cycles per revolution: the simulator's choice (commutator bars; not in the seed)."""
 DEFAULT_SUBSTEP_S = 2.0e-4
 
 
@@ -96,7 +94,7 @@ class SingleJointPlant:
         s, o = self.drive.sensors, self.sensor_options
         per_rad = s.resolver_counts_per_rev / (2.0 * math.pi)
         angle = math.floor(self.angle_rad * per_rad) / per_rad if o.quantise_resolver else self.angle_rad
-        ripple = (1.0 + s.tach_ripple_fraction * math.sin(TACH_RIPPLE_PER_REVOLUTION * self.angle_rad
+        ripple = (1.0 + s.tach_ripple_fraction * math.sin(s.tach_ripple_per_revolution * self.angle_rad
                                                           + self._tach_phase)) if o.tach_ripple else 1.0
         tach_v = s.tach_gain_v_per_rad_s * self.velocity_rad_s * ripple
         current = self.current_a
@@ -179,7 +177,7 @@ def step_response(joint: str, mode: Mode, step_rad: float, *, arm_name: str = "m
     arm = load_arm(arm_name)
     params = (params or ServoParameters()).with_changes(arm=arm_name, joint=joint, mode=mode.value)
     servo = JointServo(params, arm)
-    q0 = nominal_configuration(arm)
+    q0 = arm.nominal_configuration()
     start = float(q0[servo.index])
     plant = SingleJointPlant(servo.drive, servo.inertia_kg_m2, angle_rad=start, sensors=sensors,
                              rng=np.random.default_rng(seed))

@@ -29,7 +29,6 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from ddarm_control.laws import nominal_configuration
 from ddarm_control.plant import SensorOptions, SingleJointPlant
 from ddarm_description.ros_node import QOS, stamp_ns, to_stamp
 from ddarm_description.ros_node import STAMPED_INPUT as STAMPED_INPUT_QOS
@@ -181,7 +180,7 @@ class FakeSim:
         self.g = graph
         self.arm = load_arm("mit_3dof")
         self.names = list(self.arm.joint_names)
-        self.q0 = nominal_configuration(self.arm)
+        self.q0 = self.arm.nominal_configuration()
         self.joints = joints
         self.expected = set(joints)
         self.plants = {}

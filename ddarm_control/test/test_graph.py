@@ -15,7 +15,6 @@ from control_graph_kit import ROOT, RosSide, reserved_domain, ros_env
 from ddarm_control.plant import step_metrics
 from ddarm_description.ros_node import QOS, stamp_ns
 from ddarm_description import load_arm
-from ddarm_description.report import nominal_configuration
 
 pytestmark = pytest.mark.integration
 DOMAIN = reserved_domain()
@@ -29,7 +28,7 @@ DURATION_S = STEP_AT_S + 0.25
 
 def run_step(tmp: Path, mode: str) -> tuple[np.ndarray, np.ndarray, dict[str, str]]:
     """A STEP_RAD step of joint2's reference at STEP_AT_S, servos in ``mode``; (t, true q2, logs)."""
-    q0 = nominal_configuration(load_arm("mit_3dof"))
+    q0 = load_arm("mit_3dof").nominal_configuration()
     target = q0 + [0.0, STEP_RAD, 0.0]
     run_dir = tmp / mode
     ref = tmp / "step.csv"
@@ -66,7 +65,7 @@ def run_step(tmp: Path, mode: str) -> tuple[np.ndarray, np.ndarray, dict[str, st
 
 
 def test_pva_steps_faster_and_better_damped_than_pv(tmp_path):
-    q0 = nominal_configuration(load_arm("mit_3dof"))
+    q0 = load_arm("mit_3dof").nominal_configuration()
     metrics = {}
     for mode in ("position", "position_accel"):
         t, q2, logs = run_step(tmp_path, mode)
@@ -100,7 +99,7 @@ def test_bringup_holds_the_arm_and_a_goal_moves_a_joint(tmp_path):
     q2: dict[int, float] = {}
     side.node.create_subscription(JointState, "/ddarm/sim/true_joint_states",
                                   lambda m: q2.__setitem__(stamp_ns(m.header.stamp), m.position[1]), QOS)
-    start = nominal_configuration(load_arm("mit_3dof"))[1]
+    start = load_arm("mit_3dof").nominal_configuration()[1]
     try:
         up = subprocess.run(["bash", str(ROOT / "scripts/bringup.sh")], env=env, capture_output=True, text=True,
                             timeout=120)

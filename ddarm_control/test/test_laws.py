@@ -8,7 +8,7 @@ import pytest
 from ddarm_description import load_arm
 from ddarm_control.design import (CurrentLoop, closed_loop_polynomial, pv_gains,
                                   pva_gains)
-from ddarm_control.laws import JointServo, nominal_configuration
+from ddarm_control.laws import JointServo
 from ddarm_control.params import Mode, ServoParameters, parameter_specs, parameter_table_markdown
 from ddarm_control.plant import SensorOptions, SingleJointPlant, run_closed_loop, step_response
 
@@ -42,10 +42,10 @@ def test_design_places_the_stated_poles(joint):
 def test_gain_schedule_follows_base_inertia():
     s = servo("joint1")
     kp_nominal = s.torque_gains_nm(Mode.POSITION_ACCEL)[0]
-    q = nominal_configuration(ARM).copy()
+    q = ARM.nominal_configuration().copy()
     q[1], q[2] = math.radians(35.0), math.radians(-20.0)      # arm stretched out: larger h11
     assert s.set_configuration(q) is None
-    ratio = ARM.inertia_matrix(q)[0, 0] / ARM.inertia_matrix(nominal_configuration(ARM))[0, 0]
+    ratio = ARM.inertia_matrix(q)[0, 0] / ARM.inertia_matrix(ARM.nominal_configuration())[0, 0]
     assert ratio > 1.2
     assert s.torque_gains_nm(Mode.POSITION_ACCEL)[0] == pytest.approx(kp_nominal * ratio)
     unscheduled = servo("joint1", schedule_gains=False)
@@ -82,7 +82,7 @@ def test_large_step_with_full_sensors_settles():
 # ---------------------------------------------------------------- bumpless switching
 def _switch_run(bumpless_time_s: float):
     s = servo("joint2", mode="position", bumpless_time_s=bumpless_time_s)
-    q0 = nominal_configuration(ARM)[1]
+    q0 = ARM.nominal_configuration()[1]
     plant = SingleJointPlant(s.drive, s.inertia_kg_m2, angle_rad=q0, sensors=TACH_ONLY,
                              rng=np.random.default_rng(3))
     amp, f = 0.002, 2.0           # in the linear regime of both laws

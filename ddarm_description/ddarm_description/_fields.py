@@ -10,36 +10,38 @@ import yaml
 from .errors import ParameterError
 
 
-def load_yaml(path: Path) -> dict:
-    """Read a YAML mapping; a missing file or bad syntax becomes a ParameterError."""
+def load_yaml(path: Path, error_type: type[ParameterError] = ParameterError) -> dict:
+    """Read a YAML mapping; a missing file or bad syntax becomes a ``error_type``."""
     try:
         text = Path(path).read_text()
     except OSError as exc:
-        raise ParameterError(str(path), "<file>", f"cannot read: {exc.strerror}") from exc
+        raise error_type(str(path), "<file>", f"cannot read: {exc.strerror}") from exc
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ParameterError(str(path), "<file>", f"malformed YAML: {exc}") from exc
+        raise error_type(str(path), "<file>", f"malformed YAML: {exc}") from exc
     if not isinstance(data, dict):
-        raise ParameterError(str(path), "<file>", "top level must be a mapping")
+        raise error_type(str(path), "<file>", "top level must be a mapping")
     return data
 
 
 class Fields:
     """A view of one mapping inside a parameter file, at a dotted ``prefix``."""
 
-    def __init__(self, data: Mapping[str, Any], source: str, prefix: str = ""):
+    def __init__(self, data: Mapping[str, Any], source: str, prefix: str = "",
+                 error_type: type[ParameterError] = ParameterError):
         if not isinstance(data, Mapping):
-            raise ParameterError(source, prefix or "<file>", "must be a mapping")
+            raise error_type(source, prefix or "<file>", "must be a mapping")
         self.data = data
         self.source = source
         self.prefix = prefix
+        self.error_type = error_type
 
     def path(self, key: str) -> str:
         return f"{self.prefix}.{key}" if self.prefix else key
 
     def error(self, key: str, problem: str) -> ParameterError:
-        return ParameterError(self.source, self.path(key), problem)
+        return self.error_type(self.source, self.path(key), problem)
 
     def has(self, key: str) -> bool:
         return key in self.data
@@ -52,7 +54,14 @@ class Fields:
         return self.data[key]
 
     def sub(self, key: str) -> "Fields":
-        return Fields(self.raw(key), self.source, self.path(key))
+        return Fields(self.raw(key), self.source, self.path(key), self.error_type)
+
+    def items(self, key: str) -> list["Fields"]:
+        """A list of mappings at ``key``, each as Fields (``key[i]``)."""
+        value = self.raw(key)
+        if not isinstance(value, list):
+            raise self.error(key, f"must be a list, got {value!r}")
+        return [Fields(v, self.source, f"{self.path(key)}[{i}]", self.error_type) for i, v in enumerate(value)]
 
     def number(self, key: str, default: Any = ..., *, minimum: float | None = None,
                maximum: float | None = None, positive: bool = False,

@@ -304,6 +304,15 @@ class ArmModel:
                                      "no motor and no motor_constant_nm_per_sqrt_w")
         return np.array(out)
 
+    def nominal_configuration(self) -> np.ndarray:
+        """Mid-range of every joint (rad): where the simulator starts by default and the servos'
+        unscheduled gains are designed. Raises ValueError when it violates the relative limit
+        (then a start configuration must be given)."""
+        q = 0.5 * (self.lower + self.upper)
+        if not self.within_limits(q):
+            raise ValueError(f"{self.name}: the joint mid-ranges {q.tolist()} violate the relative limits")
+        return q
+
     def joint_motors(self, joints=None) -> dict:
         """The catalogue motor (``MotorSpec``) of each named joint (default: every joint); a name the
         arm does not have, or a joint without a catalogue motor, raises ValueError naming it."""

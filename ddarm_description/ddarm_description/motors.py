@@ -25,6 +25,10 @@ THREE_PHASE_FACTOR = 1.5
 """sin²(θ) + sin²(θ+120°) + sin²(θ+240°) = 3/2 for every θ."""
 
 
+PHASE_ANGLES_RAD = np.array([0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0])
+"""φ_p of phases (a, b, c) in (7.1): i_p = I sin(θ_e + φ_p) (docs/CONVENTIONS.md)."""
+
+
 @dataclass(frozen=True)
 class RippleHarmonic:
     """One harmonic of the torque-constant ripple, Kt(θ) = Kt0 (1 + a cos(n θ + φ)), θ mechanical."""
@@ -106,6 +110,13 @@ class MotorSpec:
     @property
     def thermal_capacitance_j_per_k(self) -> float:
         return self.thermal.time_constant_s / self.thermal_resistance_k_per_w
+
+    def winding_resistance_ohm(self, temperature_c):
+        """Copper phase resistance at ``temperature_c`` (°C, scalar or array):
+        ``R_amb (1 + α (T − T_amb))``, ohm. The one home of the formula: the simulated drive and
+        thermal model, and the motor-constant analysis of a bag, all take it from here."""
+        th = self.thermal
+        return self.phase_resistance_ohm * (1.0 + th.resistance_tempco_per_k * (temperature_c - th.ambient_c))
 
     def dissipation_w(self, current_amplitude_a: float) -> float:
         """Copper loss at ambient resistance for a phase-current amplitude."""
@@ -194,6 +205,21 @@ class DriveModel:
     def phase_inductance_h(self) -> float:
         return (self.kt_nm_per_a * self.kb_v_s_per_rad
                 / (self.motor.rotor_inertia_kg_m2 * self._pole_product_rad2_s2))
+
+    @property
+    def current_loop_resistance_ohm(self) -> float:
+        """r + K_i k_a: the winding plus the proportional current loop's gain (ohm), at ambient."""
+        return self.motor.phase_resistance_ohm + self.current_feedback_gain_v_per_a * self.pwm_gain_v_per_v
+
+    @property
+    def current_loop_time_constant_s(self) -> float:
+        """L / (r + K_i k_a): the closed current loop's time constant, the fast pole of fig. 7-3."""
+        return self.phase_inductance_h / self.current_loop_resistance_ohm
+
+    @property
+    def current_loop_dc_gain(self) -> float:
+        """K_i k_a / (r + K_i k_a): phase-current amplitude per amp of request in steady state (< 1)."""
+        return self.current_feedback_gain_v_per_a * self.pwm_gain_v_per_v / self.current_loop_resistance_ohm
 
     @property
     def current_feedback_gain_v_per_a(self) -> float:

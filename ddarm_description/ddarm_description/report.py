@@ -26,10 +26,13 @@ def sample_configurations(arm: ArmModel, count: int, seed: int = 0) -> np.ndarra
     return np.array(out)
 
 
-def nominal_configuration(arm: ArmModel) -> np.ndarray:
-    """Joint mid-ranges, moved inside the relative limit if needed."""
-    return sample_configurations(arm, 1, seed=1)[0] if not arm.within_limits(
-        0.5 * (arm.lower + arm.upper)) else 0.5 * (arm.lower + arm.upper)
+def report_configuration(arm: ArmModel) -> np.ndarray:
+    """Where the report evaluates G: the arm's nominal configuration, or (for an arm whose
+    mid-ranges break the relative limit, e.g. prototype1_fivebar) a sample inside the limits."""
+    try:
+        return arm.nominal_configuration()
+    except ValueError:
+        return sample_configurations(arm, 1, seed=1)[0]
 
 
 def max_reach_m(arm: ArmModel, samples: np.ndarray) -> float:
@@ -48,7 +51,7 @@ def build_report(arm: ArmModel, n_samples: int = 2000) -> dict:
     diag = np.einsum("kii->ki", g_samples)
     off = np.abs(g_samples - np.einsum("ki,ij->kij", diag, np.eye(arm.n)))
     ratio = float(np.max(off / np.sqrt(np.einsum("ki,kj->kij", diag, diag))))
-    configs = {"nominal": nominal_configuration(arm)}
+    configs = {"nominal": report_configuration(arm)}
     configs.update({f"sample_{i}": q for i, q in enumerate(samples[:2])})
     report = {
         "name": p.name, "description": p.description, "kind": p.kind, "plane": p.plane,

@@ -15,6 +15,15 @@ with the exact exponential of the regime (loop closed / at the rail) the phase i
 
 The exact path is scalar Python complex arithmetic per joint: on 3 joints it measured 4-6x cheaper
 than the same algebra on 3-element numpy arrays, whose per-call overhead dominates.
+
+What must stay consistent with this model (change them together):
+- ``ddarm_description.motors.DriveModel``: the parameters (L, k_a K_i, k1) placed on the fig. 7-3
+  poles, the current loop's time constant and DC gain, and ``MotorSpec.winding_resistance_ohm``;
+- ``ddarm_control.design.CurrentLoop`` (the servos' design model: the same loop as a first-order lag)
+  and ``ddarm_control.plant.SingleJointPlant`` (its DC-equivalent, for the servo tests);
+- ``ddarm_torque_estimator.estimator`` (the torque of (7.1) from the phase currents, with the same
+  phase angles ``motors.PHASE_ANGLES_RAD`` and ripple ``RippleHarmonic``);
+- ``ddarm_sim.thermal`` (the copper losses this drive accumulates heat the winding it reads back).
 """
 from __future__ import annotations
 
@@ -25,12 +34,9 @@ from enum import Enum, IntFlag
 from typing import NamedTuple, Sequence
 
 import numpy as np
-from ddarm_description.motors import THREE_PHASE_FACTOR, DriveModel
+from ddarm_description.motors import PHASE_ANGLES_RAD, THREE_PHASE_FACTOR, DriveModel
 
-from .thermal import derate_factor, winding_resistance_ohm
-
-PHASE_ANGLES_RAD = np.array([0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0])
-"""φ_p of phases (a, b, c), CONVENTIONS.md."""
+from .thermal import derate_factor
 _TO_PHASES = np.exp(1j * PHASE_ANGLES_RAD)                    # i_p = Im(X e^{jφ_p}) + i0
 _FROM_PHASES = (2.0j / 3.0) * np.exp(-1j * PHASE_ANGLES_RAD)  # X = Σ_p i_p (2j/3) e^{-jφ_p}
 _PHASES = PHASE_ANGLES_RAD.tolist()
@@ -109,7 +115,7 @@ class _JointDrive:
     """Amplifier, motor and brake of one joint (scalar state; the bank steps all joints)."""
 
     __slots__ = ("pp", "offset", "k_phase", "kt", "l", "ka_ki", "v_bus", "i_inst", "lsb", "comm_c", "comm_half",
-                 "comm_per_bin", "harmonics", "r_ambient", "tempco", "ambient_c", "derate_start_c", "fault_c",
+                 "comm_per_bin", "harmonics", "motor", "ambient_c", "derate_start_c", "fault_c",
                  "brake_k", "brake_c", "brake_hold", "dt", "n_sub", "t_edges", "t_mid",
                  "r", "lam", "i0_decay", "sub_decay_loop", "sub_decay_rail",
                  "x", "i0", "power_sum_w", "enabled", "faults", "on", "limit", "derate",
@@ -135,8 +141,7 @@ class _JointDrive:
         self.comm_half = cmath.exp(0.5j * self.comm_c)
         self.comm_per_bin = 2.0 * math.sin(0.5 * self.comm_c) / self.comm_c
         self.harmonics = tuple((float(h.per_revolution), h.amplitude, h.phase_rad) for h in mo.torque_ripple)
-        self.r_ambient = mo.phase_resistance_ohm
-        self.tempco = th.resistance_tempco_per_k
+        self.motor = mo
         self.ambient_c = th.ambient_c
         self.derate_start_c = th.derate_start_c
         self.fault_c = th.fault_c
@@ -168,12 +173,12 @@ class _JointDrive:
         self.set_temperature(self.ambient_c)
 
     def set_temperature(self, t: float) -> None:
-        r = winding_resistance_ohm(self.r_ambient, self.tempco, self.ambient_c, t)
+        r = self.motor.winding_resistance_ohm(t)
         if not r > 0.0:
             raise ValueError(f"winding temperature {t} °C gives a non-positive resistance")
         self.temperature_c = t
         self.r = r
-        self.lam = (r + self.ka_ki) / self.l
+        self.lam = (r + self.ka_ki) / self.l       # 1/DriveModel.current_loop_time_constant_s at temperature
         hs = self.dt / self.n_sub
         self.i0_decay = math.exp(-self.lam * self.dt)      # also the decay of every loop mode
         self.sub_decay_loop = math.exp(-self.lam * hs)

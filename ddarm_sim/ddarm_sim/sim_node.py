@@ -14,7 +14,7 @@ import time
 import numpy as np
 import rclpy
 from ddarm_description.ros_node import LATCHED as LATCHED_QOS
-from ddarm_description.ros_node import QOS, StartupError, run_node, stamp_ns, to_stamp
+from ddarm_description.ros_node import QOS, StartupError, ThrottledErrors, run_node, stamp_ns, to_stamp
 from ddarm_description.ros_parameters import declare, on_change
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
@@ -33,7 +33,6 @@ from .simulation import SimConfig, Simulation
 PHASES = ["phase_a", "phase_b", "phase_c"]
 FAULT_COMMAND_TIMEOUT = 4
 FAULT_WATCHDOG = 8
-_LOG_EVERY_S = 2.0
 PROGRESS_PREFIX = "progress: "
 """Start of the periodic progress log line (``progress: 12.300 s of 60 s simulated``)."""
 
@@ -60,7 +59,7 @@ class SimNode(Node):
         self.rejected = [0] * len(JOINTS)
         self.timeouts = [0] * len(JOINTS)
         self.enabled = [True] * len(JOINTS)
-        self._last_log: dict[str, float] = {}
+        self.errors = ThrottledErrors(self)
         self._match_reports: dict[str, dict[str, int]] = {}   # listener report topic -> topic -> publishers
         self._recorded_ns: dict[str, int] = {}   # recorder -> newest /clock it reports written (ns)
         self._recorders_behind: set[str] = set()
@@ -115,17 +114,11 @@ class SimNode(Node):
         self.sim.set_tip_force(p.tip_force_n if on else None)
 
     # ---------------------------------------------------------------- inputs
-    def _log_throttled(self, key: str, text: str) -> None:
-        now = time.monotonic()
-        if now - self._last_log.get(key, -1e9) >= _LOG_EVERY_S:
-            self._last_log[key] = now
-            self.get_logger().error(text)
-
     def _valid(self, i: int, value: float, source: str) -> bool:
         if math.isfinite(value) and abs(value) <= self.limits[i]:
             return True
         self.rejected[i] += 1
-        self._log_throttled(f"value{i}", f"{JOINTS[i]}: rejected {source} current command {value!r} A "
+        self.errors.error(f"value{i}", f"{JOINTS[i]}: rejected {source} current command {value!r} A "
                                          f"(must be finite and within ±{self.limits[i]:g} A); keeping "
                                          f"{self.latest[i]:g} A ({self.rejected[i]} rejected so far)")
         return False
@@ -134,7 +127,7 @@ class SimNode(Node):
         joint = JOINTS[i]
         if list(msg.name) != [joint] or len(msg.effort) != 1:
             self.rejected[i] += 1
-            self._log_throttled(f"shape{i}", f"{joint}: rejected stamped command with names {list(msg.name)} and "
+            self.errors.error(f"shape{i}", f"{joint}: rejected stamped command with names {list(msg.name)} and "
                                              f"{len(msg.effort)} efforts (need name [{joint}] and one effort)")
             return
         value = float(msg.effort[0])
@@ -156,7 +149,7 @@ class SimNode(Node):
                                    f"waits for it from tick {self.gate.stamp_ns} ns on")
         elif verdict is Offer.FUTURE:
             self.rejected[i] += 1
-            self._log_throttled(f"future{i}", f"{joint}: rejected command stamped {stamp_ns(msg.header.stamp)} ns, "
+            self.errors.error(f"future{i}", f"{joint}: rejected command stamped {stamp_ns(msg.header.stamp)} ns, "
                                               f"ahead of the simulation ({self.gate.stamp_ns} ns)")
         elif verdict is Offer.NOT_EXPECTED:
             self._take_float(i, value)

@@ -11,7 +11,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from ddarm_description.report import nominal_configuration
 
 from ddarm_description import ArmModel, load_arm
 
@@ -117,7 +116,7 @@ class Simulation:
                                  for j, off in zip(self.arm.params.joints, offsets)], cfg.physics_dt_s)
         self.sensors = SensorBank(self.arm.catalogue.sensors, n, self._rng)
         self.thermal = ThermalBank(self._motors)
-        q0 = np.array(cfg.initial_positions_rad) if cfg.initial_positions_rad else nominal_configuration(self.arm)
+        q0 = np.array(cfg.initial_positions_rad) if cfg.initial_positions_rad else self.arm.nominal_configuration()
         if not self.arm.within_limits(q0):
             raise ValueError(f"initial positions {np.degrees(q0).round(2).tolist()} deg are outside the joint limits")
         for j in range(n):

@@ -17,12 +17,6 @@ from ddarm_description.motors import MotorSpec
 ABSOLUTE_ZERO_C = -273.15
 
 
-def winding_resistance_ohm(resistance_at_ambient_ohm: float, tempco_per_k: float, ambient_c: float,
-                           temperature_c: float) -> float:
-    """Copper phase resistance at ``temperature_c``: ``R_amb (1 + alpha (T - T_amb))``, ohm."""
-    return resistance_at_ambient_ohm * (1.0 + tempco_per_k * (temperature_c - ambient_c))
-
-
 def derate_factor(temperature_c: float, derate_start_c: float, fault_c: float) -> float:
     """Fraction of the instantaneous current limit allowed: 1 up to ``derate_start_c``, linear to 0 at ``fault_c``."""
     return min(1.0, max(0.0, (fault_c - temperature_c) / (fault_c - derate_start_c)))

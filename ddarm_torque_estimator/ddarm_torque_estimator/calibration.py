@@ -26,12 +26,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from ddarm_description.motors import THREE_PHASE_FACTOR, MotorSpec, SensorSpec
+from ddarm_description.motors import PHASE_ANGLES_RAD, THREE_PHASE_FACTOR, MotorSpec, RippleHarmonic, SensorSpec
 
 from .estimator import (
-    PHASE_SHIFTS_RAD,
     Calibration,
-    RippleTerm,
     TorqueEstimator,
     flow_correct,
     torque_weights,
@@ -188,7 +186,7 @@ def _space_vector_fit(currents_a: np.ndarray, theta: np.ndarray, sign: np.ndarra
     coherence, angle = {}, {}
     for order in (1, -1):
         z = np.einsum("np,np->n", currents_a,
-                      np.exp(1j * (order * pole_pairs * theta[:, None] + PHASE_SHIFTS_RAD)))
+                      np.exp(1j * (order * pole_pairs * theta[:, None] + PHASE_ANGLES_RAD)))
         total = np.sum(sign * z)
         coherence[order] = float(np.abs(total) / np.sum(np.abs(z)))
         # Σ sign·τ̂ = Im(e^{jφ} total) is largest at φ = π/2 - arg(total).
@@ -202,7 +200,7 @@ def _space_vector_fit(currents_a: np.ndarray, theta: np.ndarray, sign: np.ndarra
 
 
 def _ripple_and_kt(s: np.ndarray, theta: np.ndarray, tau: np.ndarray,
-                   per_revolution: tuple[int, ...]) -> tuple[float, float, tuple[RippleTerm, ...]]:
+                   per_revolution: tuple[int, ...]) -> tuple[float, float, tuple[RippleHarmonic, ...]]:
     """Alternate: Kt_± by least squares through the origin, then the relative ripple by weighted
     least squares on τ/(kt_± s/1.5) - 1, weighted by (kt_± s/1.5)² so small currents count less."""
     basis = np.concatenate([np.stack([np.cos(n * theta), np.sin(n * theta)], axis=1) for n in per_revolution],
@@ -221,7 +219,7 @@ def _ripple_and_kt(s: np.ndarray, theta: np.ndarray, tau: np.ndarray,
     for k, n in enumerate(per_revolution):
         a, b = coef[2 * k], coef[2 * k + 1]
         # a cos(nθ) + b sin(nθ) = A cos(nθ + ψ) with A = hypot(a, b), ψ = atan2(-b, a).
-        terms.append(RippleTerm(int(n), float(math.hypot(a, b)), float(math.atan2(-b, a))))
+        terms.append(RippleHarmonic(int(n), float(math.hypot(a, b)), float(math.atan2(-b, a))))
     return kt_p, kt_n, tuple(terms)
 
 

@@ -23,19 +23,17 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 import yaml
+from ddarm_description._fields import Fields, load_yaml
 from ddarm_description.errors import ParameterError
-from ddarm_description.motors import THREE_PHASE_FACTOR, MotorSpec, SensorSpec
+from ddarm_description.motors import PHASE_ANGLES_RAD, THREE_PHASE_FACTOR, MotorSpec, RippleHarmonic, SensorSpec
 
 LOG = logging.getLogger(__name__)
-
-PHASE_SHIFTS_RAD = np.array([0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0])
-"""phi_p of (7.1) for phases a, b, c."""
 
 FORMAT_TAG = "ddarm_torque_calibration/1"
 
@@ -49,14 +47,6 @@ FAULT_SATURATED = 4
 
 class CalibrationError(ParameterError):
     """A calibration file or value is invalid; names the file and the field at fault."""
-
-
-@dataclass(frozen=True)
-class RippleTerm:
-    """One harmonic of Kt(θ) = Kt0 (1 + Σ a cos(n θ + ψ)), θ the mechanical rotor angle (rad)."""
-    per_revolution: int
-    amplitude: float
-    phase_rad: float
 
 
 @dataclass(frozen=True)
@@ -76,13 +66,16 @@ class Calibration:
     kt_positive_nm_per_a: float
     kt_negative_nm_per_a: float
     """Torque per ampere of phase-current amplitude, for positive and negative torque."""
-    ripple: tuple[RippleTerm, ...]
+    ripple: tuple[RippleHarmonic, ...]
     residual_threshold_a: float
     """|i_a + i_b + i_c| above this is a sensor fault."""
     note: str = ""
+    checked: bool = field(default=False, repr=False, compare=False)
+    """True when built by the file parser, which has checked every field already."""
 
     def __post_init__(self) -> None:
-        _validate(self, "<Calibration>")
+        if not self.checked:
+            _validate(self, "<Calibration>")
 
     def with_changes(self, **changes: Any) -> "Calibration":
         return replace(self, **changes)
@@ -140,10 +133,10 @@ def flow_correct(currents_a: np.ndarray) -> np.ndarray:
 
 def torque_weights(electrical_angle_rad: np.ndarray) -> np.ndarray:
     """sin(θ_e + φ_p) for p = a, b, c, shape (..., 3)."""
-    return np.sin(np.asarray(electrical_angle_rad, dtype=float)[..., None] + PHASE_SHIFTS_RAD)
+    return np.sin(np.asarray(electrical_angle_rad, dtype=float)[..., None] + PHASE_ANGLES_RAD)
 
 
-def ripple_factor(ripple: tuple[RippleTerm, ...], rotor_angle_rad: np.ndarray) -> np.ndarray:
+def ripple_factor(ripple: tuple[RippleHarmonic, ...], rotor_angle_rad: np.ndarray) -> np.ndarray:
     """1 + Σ a cos(n θ + ψ) (dimensionless)."""
     theta = np.asarray(rotor_angle_rad, dtype=float)
     out = np.ones_like(theta)
@@ -246,123 +239,74 @@ class ResidualPersistence:
 
 # --- YAML persistence ------------------------------------------------------------------------------
 
-_FIELDS = ("motor", "pole_pairs", "offsets_v", "gain_corrections", "phase_order", "commutation_offset_rad",
-           "kt_positive_nm_per_a", "kt_negative_nm_per_a", "ripple", "residual_threshold_a", "note")
-_RIPPLE_FIELDS = ("per_revolution", "amplitude", "phase_rad")
+_FIELDS = {"motor", "pole_pairs", "offsets_v", "gain_corrections", "phase_order", "commutation_offset_rad",
+           "kt_positive_nm_per_a", "kt_negative_nm_per_a", "ripple", "residual_threshold_a", "note"}
+_RIPPLE_FIELDS = {"per_revolution", "amplitude", "phase_rad"}
 
 
-def _number(value: Any, source: str, name: str, *, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CalibrationError(source, name, f"must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise CalibrationError(source, name, f"must be finite, got {value}")
-    if positive and value <= 0.0:
-        raise CalibrationError(source, name, f"must be > 0, got {value}")
-    return value
+def _parse(joint: str, f: Fields) -> Calibration:
+    """One joint's calibration from its mapping; every field type- and range-checked (the file and
+    the field at fault are named)."""
+    f.unknown_keys(_FIELDS)
+    if not isinstance(joint, str) or not joint:
+        raise f.error("", f"joint name must be a non-empty string, got {joint!r}")
+    order = f.integer("phase_order")
+    if order not in (1, -1):
+        raise f.error("phase_order", f"must be 1 or -1, got {order!r}")
+    ripple = []
+    for h in f.items("ripple"):
+        h.unknown_keys(_RIPPLE_FIELDS)
+        amplitude = h.number("amplitude", minimum=0.0)
+        if amplitude >= 0.5:
+            raise h.error("amplitude", f"must be in [0, 0.5), got {amplitude}")
+        ripple.append(RippleHarmonic(h.integer("per_revolution", minimum=1), amplitude, h.number("phase_rad")))
+    gains = f.numbers("gain_corrections", 3)
+    if min(gains) <= 0.0:
+        raise f.error("gain_corrections", f"must be 3 numbers > 0 (phases a, b, c), got {list(gains)}")
+    return Calibration(
+        joint=joint, motor=f.string("motor"), pole_pairs=f.integer("pole_pairs", minimum=1),
+        offsets_v=f.numbers("offsets_v", 3), gain_corrections=gains, phase_order=order,
+        commutation_offset_rad=f.number("commutation_offset_rad"),
+        kt_positive_nm_per_a=f.number("kt_positive_nm_per_a", positive=True),
+        kt_negative_nm_per_a=f.number("kt_negative_nm_per_a", positive=True),
+        ripple=tuple(ripple), residual_threshold_a=f.number("residual_threshold_a", positive=True),
+        note=f.string("note", ""), checked=True)
 
 
-def _integer(value: Any, source: str, name: str, *, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise CalibrationError(source, name, f"must be an integer, got {value!r}")
-    if value < minimum:
-        raise CalibrationError(source, name, f"must be >= {minimum}, got {value}")
-    return value
-
-
-def _triple(value: Any, source: str, name: str, *, positive: bool = False) -> tuple[float, float, float]:
-    if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise CalibrationError(source, name, f"must be a list of 3 numbers (phases a, b, c), got {value!r}")
-    return tuple(_number(v, source, f"{name}[{i}]", positive=positive) for i, v in enumerate(value))
+def _to_mapping(c: Calibration) -> dict[str, Any]:
+    """The file's mapping of one calibration (floats round-trip through YAML)."""
+    number = lambda v: float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v  # noqa: E731
+    return {
+        "motor": c.motor, "pole_pairs": c.pole_pairs,
+        "offsets_v": [number(v) for v in c.offsets_v], "gain_corrections": [number(v) for v in c.gain_corrections],
+        "phase_order": c.phase_order, "commutation_offset_rad": number(c.commutation_offset_rad),
+        "kt_positive_nm_per_a": number(c.kt_positive_nm_per_a),
+        "kt_negative_nm_per_a": number(c.kt_negative_nm_per_a),
+        "ripple": [{"per_revolution": h.per_revolution, "amplitude": number(h.amplitude),
+                    "phase_rad": number(h.phase_rad)} for h in c.ripple],
+        "residual_threshold_a": number(c.residual_threshold_a), "note": c.note,
+    }
 
 
 def _validate(c: Calibration, source: str) -> None:
-    """Type- and range-check a Calibration (also used for objects built in code)."""
-    p = f"joints.{c.joint}"
-    if not isinstance(c.joint, str) or not c.joint:
-        raise CalibrationError(source, "joints", f"joint name must be a non-empty string, got {c.joint!r}")
-    if not isinstance(c.motor, str):
-        raise CalibrationError(source, f"{p}.motor", f"must be a string, got {c.motor!r}")
-    _integer(c.pole_pairs, source, f"{p}.pole_pairs", minimum=1)
-    _triple(c.offsets_v, source, f"{p}.offsets_v")
-    _triple(c.gain_corrections, source, f"{p}.gain_corrections", positive=True)
-    if isinstance(c.phase_order, bool) or not isinstance(c.phase_order, int) or c.phase_order not in (1, -1):
-        raise CalibrationError(source, f"{p}.phase_order", f"must be 1 or -1, got {c.phase_order!r}")
-    _number(c.commutation_offset_rad, source, f"{p}.commutation_offset_rad")
-    _number(c.kt_positive_nm_per_a, source, f"{p}.kt_positive_nm_per_a", positive=True)
-    _number(c.kt_negative_nm_per_a, source, f"{p}.kt_negative_nm_per_a", positive=True)
-    _number(c.residual_threshold_a, source, f"{p}.residual_threshold_a", positive=True)
-    if not isinstance(c.ripple, tuple) or not all(isinstance(h, RippleTerm) for h in c.ripple):
-        raise CalibrationError(source, f"{p}.ripple", "must be a tuple of RippleTerm")
-    for k, h in enumerate(c.ripple):
-        _integer(h.per_revolution, source, f"{p}.ripple[{k}].per_revolution", minimum=1)
-        a = _number(h.amplitude, source, f"{p}.ripple[{k}].amplitude")
-        if not 0.0 <= a < 0.5:
-            raise CalibrationError(source, f"{p}.ripple[{k}].amplitude", f"must be in [0, 0.5), got {a}")
-        _number(h.phase_rad, source, f"{p}.ripple[{k}].phase_rad")
-    if not isinstance(c.note, str):
-        raise CalibrationError(source, f"{p}.note", f"must be a string, got {c.note!r}")
-
-
-def _from_mapping(joint: str, data: Any, source: str) -> Calibration:
-    p = f"joints.{joint}"
-    if not isinstance(data, Mapping):
-        raise CalibrationError(source, p, "must be a mapping")
-    extra = sorted(set(data) - set(_FIELDS))
-    if extra:
-        raise CalibrationError(source, f"{p}.{extra[0]}", f"unknown field (allowed: {', '.join(_FIELDS)})")
-    missing = [k for k in _FIELDS if k not in data and k != "note"]
-    if missing:
-        raise CalibrationError(source, f"{p}.{missing[0]}", "missing")
-    ripple_raw = data["ripple"]
-    if not isinstance(ripple_raw, list):
-        raise CalibrationError(source, f"{p}.ripple", f"must be a list of harmonics, got {ripple_raw!r}")
-    ripple = []
-    for k, h in enumerate(ripple_raw):
-        hp = f"{p}.ripple[{k}]"
-        if not isinstance(h, Mapping):
-            raise CalibrationError(source, hp, f"must be a mapping, got {h!r}")
-        for key in _RIPPLE_FIELDS:
-            if key not in h:
-                raise CalibrationError(source, f"{hp}.{key}", "missing")
-        extra = sorted(set(h) - set(_RIPPLE_FIELDS))
-        if extra:
-            raise CalibrationError(source, f"{hp}.{extra[0]}", "unknown field")
-        ripple.append(RippleTerm(_integer(h["per_revolution"], source, f"{hp}.per_revolution", minimum=1),
-                                 _number(h["amplitude"], source, f"{hp}.amplitude"),
-                                 _number(h["phase_rad"], source, f"{hp}.phase_rad")))
-    try:
-        return Calibration(
-            joint=joint, motor=data["motor"], pole_pairs=data["pole_pairs"],
-            offsets_v=_triple(data["offsets_v"], source, f"{p}.offsets_v"),
-            gain_corrections=_triple(data["gain_corrections"], source, f"{p}.gain_corrections"),
-            phase_order=data["phase_order"], commutation_offset_rad=data["commutation_offset_rad"],
-            kt_positive_nm_per_a=data["kt_positive_nm_per_a"], kt_negative_nm_per_a=data["kt_negative_nm_per_a"],
-            ripple=tuple(ripple), residual_threshold_a=data["residual_threshold_a"], note=data.get("note", ""))
-    except CalibrationError as exc:
-        # The dataclass validates itself without knowing the file; name the file here.
-        raise CalibrationError(source, exc.field, exc.problem) from None
+    """A Calibration built in code passes the same checks as one read from a file."""
+    if not isinstance(c.offsets_v, tuple) or not isinstance(c.gain_corrections, tuple) or not isinstance(
+            c.ripple, tuple) or not all(isinstance(h, RippleHarmonic) for h in c.ripple):
+        raise CalibrationError(source, f"joints.{c.joint}", "offsets, gains and ripple must be tuples "
+                                                            "(the ripple of RippleHarmonic)")
+    _parse(c.joint, Fields(_to_mapping(c), source, f"joints.{c.joint}", CalibrationError))
 
 
 def load_calibrations(path: str | Path) -> dict[str, Calibration]:
     """Read a calibration file (one entry per joint); every field is checked."""
     source = str(path)
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise CalibrationError(source, "<file>", f"cannot read: {exc.strerror}") from exc
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise CalibrationError(source, "<file>", f"malformed YAML: {exc}") from exc
-    if not isinstance(data, Mapping):
-        raise CalibrationError(source, "<file>", "top level must be a mapping")
-    if data.get("format") != FORMAT_TAG:
-        raise CalibrationError(source, "format", f"must be {FORMAT_TAG!r}, got {data.get('format')!r}")
-    joints = data.get("joints")
+    top = Fields(load_yaml(Path(path), CalibrationError), source, "", CalibrationError)
+    if top.raw("format", None) != FORMAT_TAG:
+        raise top.error("format", f"must be {FORMAT_TAG!r}, got {top.raw('format', None)!r}")
+    joints = top.raw("joints", None)
     if not isinstance(joints, Mapping) or not joints:
-        raise CalibrationError(source, "joints", "must be a non-empty mapping of joint name -> calibration")
-    return {str(j): _from_mapping(str(j), v, source) for j, v in joints.items()}
+        raise top.error("joints", "must be a non-empty mapping of joint name -> calibration")
+    return {str(j): _parse(str(j), top.sub("joints").sub(j)) for j in joints}
 
 
 def save_calibrations(path: str | Path, calibrations: Mapping[str, Calibration]) -> None:
@@ -371,17 +315,5 @@ def save_calibrations(path: str | Path, calibrations: Mapping[str, Calibration])
     for name, c in calibrations.items():
         if name != c.joint:
             raise ValueError(f"key {name!r} does not match calibration joint {c.joint!r}")
-        joints[name] = {
-            "motor": c.motor, "pole_pairs": c.pole_pairs,
-            "offsets_v": [float(v) for v in c.offsets_v],
-            "gain_corrections": [float(v) for v in c.gain_corrections],
-            "phase_order": int(c.phase_order),
-            "commutation_offset_rad": float(c.commutation_offset_rad),
-            "kt_positive_nm_per_a": float(c.kt_positive_nm_per_a),
-            "kt_negative_nm_per_a": float(c.kt_negative_nm_per_a),
-            "ripple": [{"per_revolution": int(h.per_revolution), "amplitude": float(h.amplitude),
-                        "phase_rad": float(h.phase_rad)} for h in c.ripple],
-            "residual_threshold_a": float(c.residual_threshold_a),
-            "note": c.note,
-        }
+        joints[name] = _to_mapping(c)
     Path(path).write_text(yaml.safe_dump({"format": FORMAT_TAG, "joints": joints}, sort_keys=False))

@@ -25,7 +25,6 @@ rclpy 7.1.6 (docs/RUNTIME_NOTES.md §3).
 from __future__ import annotations
 
 import logging
-import math
 import os
 import sys
 import time
@@ -35,7 +34,7 @@ from typing import Any
 
 import numpy as np
 from ddarm_description.parameters import declared
-from ddarm_description.ros_node import StartupError, run_node
+from ddarm_description.ros_node import StartupError, ThrottledErrors, run_node
 from ddarm_description.ros_parameters import declare, on_change
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
@@ -63,8 +62,6 @@ NODE_NAME = "estimator"
 NAMESPACE = T.NAMESPACE
 PACKAGE = "ddarm_torque_estimator"
 SPIN_TIMEOUT_S = 0.1
-LOG_THROTTLE_S = 1.0
-"""Repeated errors of one kind are logged at most once a second (a bad stream arrives at 1 kHz)."""
 JOINT_STATES_KEY = "joint_states"
 FAULT_NAMES = ((FAULT_NONFINITE, "nonfinite"), (FAULT_RESIDUAL, "residual"), (FAULT_SATURATED, "saturated"))
 
@@ -167,7 +164,7 @@ class EstimatorNode(Node):
         self._malformed = 0
         self._published = 0
         self._period = {"malformed": 0, "dropped": 0, "busy_s": 0.0, "max_s": 0.0, "count": 0}
-        self._last_error_log: dict[str, float] = {}
+        self.errors = ThrottledErrors(self)
         for joint in self._joints.values():
             joint.publisher = self.create_publisher(Float64, T.TORQUE_ESTIMATE.name_for(joint.name), qos)
         # transient local: a torque servo waits for every stamp, so one whose reader matches a moment
@@ -235,12 +232,6 @@ class EstimatorNode(Node):
         return None
 
     # ------------------------------------------------------------------ input
-    def _log_error(self, kind: str, text: str) -> None:
-        now = time.monotonic()
-        if now - self._last_error_log.get(kind, -math.inf) >= LOG_THROTTLE_S:
-            self._last_error_log[kind] = now
-            self.get_logger().error(text)
-
     def _on_joint_states(self, msg: JointState) -> None:
         names = tuple(msg.name)
         cached, index = self._index_cache
@@ -267,7 +258,7 @@ class EstimatorNode(Node):
     def _malformed_input(self, topic: str, text: str) -> None:
         self._malformed += 1
         self._period["malformed"] += 1
-        self._log_error(f"malformed {topic}", f"dropped malformed message on {topic}: {text}")
+        self.errors.error(f"malformed {topic}", f"dropped malformed message on {topic}: {text}")
 
     def _offer(self, key: str, msg: JointState, value: Any) -> None:
         stamp = msg.header.stamp
@@ -275,7 +266,7 @@ class EstimatorNode(Node):
         complete = self._matcher.add(key, stamp.sec * 1_000_000_000 + stamp.nanosec, value)
         if self._matcher.dropped != before:
             self._period["dropped"] += self._matcher.dropped - before
-            self._log_error("unmatched", f"dropped {self._matcher.dropped} stamp(s) so far that never matched on "
+            self.errors.error("unmatched", f"dropped {self._matcher.dropped} stamp(s) so far that never matched on "
                             f"every topic (joint_states + phase currents of {list(self.params.joints)})")
         if complete is not None:
             self._estimate(msg.header.stamp, complete)
@@ -301,7 +292,7 @@ class EstimatorNode(Node):
                 for bit, label in FAULT_NAMES:
                     if fault & bit:
                         joint.faults[label] += 1
-                self._log_error(f"fault {name}", f"{name}: {self._fault_text(fault)} at stamp "
+                self.errors.error(f"fault {name}", f"{name}: {self._fault_text(fault)} at stamp "
                                 f"{stamp.sec}.{stamp.nanosec:09d}; publishing the last good estimate "
                                 f"{joint.last_good_nm:.3f} Nm")
             else:

@@ -6,10 +6,19 @@ import math
 
 import numpy as np
 import pytest
-
-from ddarm_torque_estimator.estimator import (FAULT_NONFINITE, FAULT_RESIDUAL, FAULT_SATURATED, Calibration,
-                                              CalibrationError, RippleTerm, TorqueEstimator, flow_correct,
-                                              load_calibrations, save_calibrations, uncalibrated)
+from ddarm_description.motors import RippleHarmonic
+from ddarm_torque_estimator.estimator import (
+    FAULT_NONFINITE,
+    FAULT_RESIDUAL,
+    FAULT_SATURATED,
+    Calibration,
+    CalibrationError,
+    TorqueEstimator,
+    flow_correct,
+    load_calibrations,
+    save_calibrations,
+    uncalibrated,
+)
 
 
 def matched_calibration(chain, **changes) -> Calibration:
@@ -18,7 +27,7 @@ def matched_calibration(chain, **changes) -> Calibration:
         offsets_v=tuple(chain.sensors.isolation_offsets_v),
         gain_corrections=tuple(1.0 / (1.0 + g) for g in chain.sensors.isolation_gain_errors),
         phase_order=chain.phase_sequence, commutation_offset_rad=chain.commutation_offset_rad,
-        ripple=tuple(RippleTerm(h.per_revolution, h.amplitude, h.phase_rad) for h in chain.motor.torque_ripple))
+        ripple=tuple(RippleHarmonic(h.per_revolution, h.amplitude, h.phase_rad) for h in chain.motor.torque_ripple))
     return base.with_changes(**changes)
 
 
@@ -107,7 +116,7 @@ def test_three_halves_scaling(motor, sensors):
 
 def test_direction_dependent_kt_and_ripple_factor(motor, sensors):
     cal = uncalibrated(motor, sensors, "joint2").with_changes(
-        kt_positive_nm_per_a=7.0, kt_negative_nm_per_a=8.0, ripple=(RippleTerm(18, 0.1, 0.5),))
+        kt_positive_nm_per_a=7.0, kt_negative_nm_per_a=8.0, ripple=(RippleHarmonic(18, 0.1, 0.5),))
     est = TorqueEstimator(cal, sensors)
     theta = np.array([0.3, 0.3])
     te = est.electrical_angle_rad(theta)
@@ -258,6 +267,7 @@ def test_residual_fault_is_confirmed_only_when_it_persists():
 
 def test_the_node_parameter_table_is_documented():
     from pathlib import Path
+
     from ddarm_description.parameters import parameter_table_markdown
     from ddarm_torque_estimator.estimator_node import EstimatorParameters
     doc = Path(__file__).resolve().parents[2] / "docs" / "TORQUE_ESTIMATOR.md"

@@ -454,8 +454,7 @@ def run_motor_constant(ctx: Context, report: Report, arm, torque: Signal, min_to
     source = f"catalogue {motor.name} at ambient ({resistance:.4g} Ω)"
     if bagio.DRIVE_STATUS in data:
         ts, temp = ctx.samples(data, Signal(bagio.DRIVE_STATUS, "position"))
-        th = motor.thermal
-        resistance = motor.phase_resistance_ohm * (1.0 + th.resistance_tempco_per_k * (hold(ts, temp, t) - th.ambient_c))
+        resistance = motor.winding_resistance_ohm(hold(ts, temp, t))
         source = (f"catalogue {motor.name} at the winding temperature of {bagio.DRIVE_STATUS} "
                   f"({np.min(resistance):.4g}-{np.max(resistance):.4g} Ω)")
     power = mo.dissipation_w(phase_currents, resistance)
