@@ -7,7 +7,7 @@ default, description and range) and the parameter table of docs/CONTROL.md
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from enum import Enum
 from typing import Any
 
@@ -127,6 +127,19 @@ class ServoParameters:
 
     def with_changes(self, **changes: Any) -> "ServoParameters":
         return with_changes(self, **changes)
+
+
+@dataclass(frozen=True)
+class ServoNodeParameters(ServoParameters):
+    """The servo's parameters plus the node's own (all declared ROS parameters)."""
+    status_period_s: float = declared(0.1, "s", "period of servo_status, simulated time", 0.001, 10.0)
+    simulator_timeout_s: float = declared(2.0, "s", "wall time without /clock or joint states after which the "
+                                                    "servo logs that it waits for the simulator and reports it "
+                                                    "in servo_status once a second", 0.0, 3600.0,
+                                          minimum_open=True)
+
+    def core(self) -> ServoParameters:
+        return ServoParameters(**{f.name: getattr(self, f.name) for f in fields(ServoParameters)})
 
 
 def parameter_specs() -> tuple[ParameterSpec, ...]:

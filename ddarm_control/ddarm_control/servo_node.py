@@ -11,10 +11,8 @@ import math
 import re
 import sys
 import time
-from dataclasses import dataclass, fields
 
 import numpy as np
-from ddarm_description.parameters import declared
 from ddarm_description.ros_node import ThrottledErrors, default_namespace, qos_profile, run_node, stamp_ns, to_stamp
 from ddarm_description.ros_parameters import declare, on_change
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -29,7 +27,7 @@ from ddarm_description import load_arm
 from ddarm_description import topics as T
 
 from .laws import JointServo
-from .params import Mode, ReferenceSource, ServoParameters, TorqueSource
+from .params import Mode, ReferenceSource, ServoNodeParameters, TorqueSource
 from .ticks import PHASE_CURRENTS, REFERENCES, TORQUE_DEMANDS, TORQUE_ESTIMATES, Measurement, TickAssembler, TickInputs
 
 _DEMAND_MODES = (Mode.TORQUE, Mode.OPEN_LOOP)
@@ -37,19 +35,6 @@ READY_POLL_S = 0.05
 """Wall period of the start-up check that every input topic has a matched publisher."""
 WATCH_PERIOD_S = 1.0
 """Wall period of the check that the simulator still talks (and of the status while it does not)."""
-
-
-@dataclass(frozen=True)
-class ServoNodeParameters(ServoParameters):
-    """The servo's parameters plus the node's own (all declared ROS parameters)."""
-    status_period_s: float = declared(0.1, "s", "period of servo_status, simulated time", 0.001, 10.0)
-    simulator_timeout_s: float = declared(2.0, "s", "wall time without /clock or joint states after which the "
-                                                    "servo logs that it waits for the simulator and reports it "
-                                                    "in servo_status once a second", 0.0, 3600.0,
-                                          minimum_open=True)
-
-    def core(self) -> ServoParameters:
-        return ServoParameters(**{f.name: getattr(self, f.name) for f in fields(ServoParameters)})
 
 
 def current_amplitude_a(phase_currents: list[float]) -> float:

@@ -254,8 +254,8 @@ def test_every_parameter_is_declared_and_documented():
 
 def test_the_node_parameter_tables_are_documented():
     from ddarm_description.parameters import parameter_table_markdown as table
-    from ddarm_control.commander_node import CommanderParameters
-    from ddarm_control.servo_node import ServoNodeParameters
+    from ddarm_control.commander import CommanderParameters
+    from ddarm_control.params import ServoNodeParameters
     text = DOC.read_text()
     assert table(ServoNodeParameters, ServoParameters) in text, "regenerate the servo node table in docs/CONTROL.md"
     assert table(CommanderParameters) in text, "regenerate the commander table in docs/CONTROL.md"

@@ -269,6 +269,6 @@ def test_the_node_parameter_table_is_documented():
     from pathlib import Path
 
     from ddarm_description.parameters import parameter_table_markdown
-    from ddarm_torque_estimator.estimator_node import EstimatorParameters
+    from ddarm_torque_estimator.parameters import EstimatorParameters
     doc = Path(__file__).resolve().parents[2] / "docs" / "TORQUE_ESTIMATOR.md"
     assert parameter_table_markdown(EstimatorParameters) in doc.read_text(), "regenerate the table"
