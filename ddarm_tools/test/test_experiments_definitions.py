@@ -37,6 +37,19 @@ def _write(tmp_path, data):
      "must name a ddarm package"),
     ({"name": "x", "duration_s": 1, "analyses": [{"command": "step"}], "rows": {"yt.km": "stiffness"}},
      "must name a listed analysis"),
+    # checked against the registry and the nodes' declared parameters (a typo used to be ignored)
+    ({"name": "x", "duration_s": 1, "servos": {"joint2": {"mdoe": "position"}}},
+     r"x.yaml: servos.joint2.mdoe: not a parameter of this node \(did you mean 'mode'\?\)"),
+    ({"name": "x", "duration_s": 1, "servos": {"joint2": {"mode": "fly"}}}, r"servos.joint2.mode: mode must be one of"),
+    ({"name": "x", "duration_s": 1, "sim": {"lockstep_timeout_s": -3.0}}, "sim.lockstep_timeout_s"),
+    ({"name": "x", "duration_s": 1, "commander": {"profile": "sine", "amplitude": [0.1]}},
+     "commander.amplitude: amplitude must have 3 elements"),
+    ({"name": "x", "duration_s": 1, "estimator": {"flow_corection": True}}, "estimator.flow_corection"),
+    ({"name": "x", "duration_s": 1, "analyses": [{"command": "bode"}]}, r"analyses\[0\].command: unknown analysis 'bode'"),
+    ({"name": "x", "duration_s": 1, "analyses": [{"command": "coupling", "args": ["--active", "joint2"]}]},
+     r"analyses\[0\].args: the following arguments are required: --passive"),
+    ({"name": "x", "duration_s": 1, "analyses": [{"command": "step", "args": ["--step-time", "soon"]}]},
+     r"analyses\[0\].args: argument --step-time: invalid float value"),
 ])
 def test_malformed_definitions_are_clear_errors(tmp_path, data, match):
     with pytest.raises(ExperimentError, match=match):

@@ -6,11 +6,14 @@ JointState entry taken is the one named after that joint.
 """
 from __future__ import annotations
 
+import argparse
 from dataclasses import asdict, dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+
+from ddarm_description import topics as T
 
 from ..design import seeds
 from ..design.arms import tools_config_dir
@@ -23,6 +26,7 @@ from . import ripple as rp
 from . import step as st
 from . import tip as tp
 from .errors import AnalysisInputError
+from .registry import analysis
 from .signals import hold, overlap, sample_rate_hz
 
 REFERENCE_CHANGE_FRACTION = 0.01
@@ -511,3 +515,144 @@ def run_temperatures(ctx: Context, report: Report, arm) -> dict[str, mo.Temperat
                    "yes" if s.reached_fault else "no"] for j, s in out.items()])
     report.figure(fig, "temperatures", "Winding temperatures; dashed: derating start (orange) and fault (red)")
     return out
+
+
+# ---------------------------------------------------------------------------------------------------
+# The analyses as ``ddarm-analyze`` commands: each registered once with its options (registry.py).
+
+def numbers(count: int):
+    """An argparse type: ``count`` finite numbers separated by commas."""
+    def parse(text: str) -> tuple[float, ...]:
+        try:
+            values = tuple(float(v) for v in text.split(","))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {count} numbers separated by commas, got {text!r}") from None
+        if len(values) != count or not all(np.isfinite(values)):
+            raise argparse.ArgumentTypeError(f"expected {count} finite numbers separated by commas, got {text!r}")
+        return values
+    return parse
+
+
+def _frf_options(p, segment_help="Welch segment length (s); default a quarter of the record"):
+    p.add_argument("--segment-s", type=float, default=None, help=segment_help)
+    p.add_argument("--skip-s", type=float, default=0.0, help="drop this much of the start (s)")
+
+
+def _step_options(p):
+    p.add_argument("--response", default=f"{bagio.JOINT_STATES}:position", help="TOPIC:FIELD of the response")
+    p.add_argument("--reference", default=f"{bagio.REFERENCES}:position",
+                   help="TOPIC:FIELD whose largest jump is the step")
+    p.add_argument("--step-time", type=float, default=None, help="step time (s); then no reference is read")
+    p.add_argument("--pre-window-s", type=float, default=0.5, help="window before the step for the initial value (s)")
+
+
+@analysis("step", "Step response", "delay (to 50 %), rise (10-90 %), overshoot, settling (2 %) of a step response",
+          arguments=_step_options)
+def _step(ctx, report, arm, args, sig):
+    reference = None if args.step_time is not None else sig(args.reference)
+    run_step(ctx, report, sig(args.response), reference, args.step_time, args.pre_window_s)
+
+
+def _frequency_options(p):
+    p.add_argument("--input", default=f"{bagio.REFERENCES}:position", help="TOPIC:FIELD of the excitation")
+    p.add_argument("--output", default=f"{bagio.JOINT_STATES}:position", help="TOPIC:FIELD of the response")
+    _frf_options(p)
+
+
+@analysis("frequency", "Closed-loop frequency response",
+          "closed-loop Bode plot and -3 dB bandwidth from a chirp or sine sweep", arguments=_frequency_options)
+def _frequency(ctx, report, arm, args, sig):
+    run_frequency(ctx, report, sig(args.input), sig(args.output), args.segment_s, args.skip_s)
+
+
+def _open_loop_options(p):
+    p.add_argument("--input", default=f"{T.CURRENT_COMMAND_STAMPED.documented_name}:effort", help="TOPIC:FIELD")
+    p.add_argument("--output", default=f"{bagio.JOINT_STATES}:velocity", help="TOPIC:FIELD")
+    p.add_argument("--min-coherence", type=float, default=0.8, help="bins below this coherence are not fitted")
+    p.add_argument("--band", type=numbers(2), default=None, help="fit band LO,HI (Hz)")
+    p.add_argument("--load", choices=("arm", "none"), default="arm",
+                   help="what the shaft carries: the arm (G_ii at the recorded configuration; the no-load "
+                        "poles are inferred) or the rotor only (default arm)")
+    _frf_options(p)
+
+
+@analysis("open-loop", "Open-loop amplifier + motor identification",
+          "amplifier + motor identification: two poles and DC gain", arm=True, arguments=_open_loop_options)
+def _open_loop(ctx, report, arm, args, sig):
+    run_open_loop(ctx, report, arm, sig(args.input), sig(args.output), args.segment_s, args.skip_s,
+                  args.min_coherence, args.band, args.load)
+
+
+def _coupling_options(p):
+    p.add_argument("--active", required=True, help="the driven joint")
+    p.add_argument("--passive", action="append", required=True, help="an unservoed joint (repeatable)")
+    p.add_argument("--signal", default=f"{bagio.JOINT_STATES}:position", help="TOPIC:FIELD compared")
+    p.add_argument("--frequency", type=float, default=None, help="excitation (Hz); default the active axis's peak")
+    p.add_argument("--skip-s", type=float, default=0.0, help="drop this much of the start (s)")
+
+
+@analysis("coupling", "Axis coupling (Table 7-II)", "Table 7-II: peak-to-peak ratio of passive to active axis (dB)",
+          arguments=_coupling_options)
+def _coupling(ctx, report, arm, args, sig):
+    run_coupling(ctx, report, args.active, args.passive, Signal.parse(args.signal, args.active), args.frequency,
+                 args.skip_s)
+
+
+def _ripple_options(p):
+    p.add_argument("--estimate", default=f"{bagio.TORQUE_ESTIMATES}:effort", help="TOPIC:FIELD")
+    p.add_argument("--truth", default=f"{bagio.TRUE_JOINT_STATES}:effort", help="TOPIC:FIELD")
+    p.add_argument("--angle", default=f"{bagio.JOINT_STATES}:position", help="TOPIC:FIELD of the rotor angle")
+    p.add_argument("--bins-per-rev", type=int, default=720, help="angle bins per revolution")
+    p.add_argument("--skip-s", type=float, default=0.0,
+                   help="drop this much of the start (s), e.g. the servo taking up the load")
+
+
+@analysis("torque-ripple", "Torque-estimator ripple (fig. 7-8)", "estimator error vs rotor angle, spectrum, ± % of mean",
+          arm=True, arguments=_ripple_options)
+def _torque_ripple(ctx, report, arm, args, sig):
+    run_torque_ripple(ctx, report, arm, sig(args.estimate), sig(args.truth), sig(args.angle), args.bins_per_rev,
+                      args.skip_s)
+
+
+def _tip_options(p):
+    p.add_argument("--positions", default=bagio.JOINT_STATES, help="JointState topic of the joint angles")
+    p.add_argument("--smooth-s", type=float, default=0.02, help="Savitzky-Golay window (s)")
+    p.add_argument("--start", type=float, default=None, help="analyse from (s)")
+    p.add_argument("--end", type=float, default=None, help="analyse to (s)")
+
+
+@analysis("tip-profile", "Tip velocity and acceleration",
+          "tip velocity and acceleration through the arm's kinematics (fig. 7-6)", arm=True, arguments=_tip_options)
+def _tip_profile(ctx, report, arm, args, sig):
+    run_tip_profile(ctx, report, arm, args.positions, args.smooth_s, args.start, args.end)
+
+
+def _stiffness_options(p):
+    p.add_argument("--force", type=numbers(3), required=True, help="applied tip force FX,FY,FZ (N, world frame)")
+    p.add_argument("--load-start", type=float, required=True, help="time the force is applied (s)")
+    p.add_argument("--load-end", type=float, default=None, help="time the force is removed (s); default end")
+    p.add_argument("--window-s", type=float, default=0.5, help="averaging window before and under load (s)")
+    p.add_argument("--positions", default=bagio.JOINT_STATES, help="JointState topic of the joint angles")
+
+
+@analysis("stiffness", "Tip servo stiffness", "tip servo stiffness (N/mm) from an applied tip force", arm=True,
+          arguments=_stiffness_options)
+def _stiffness(ctx, report, arm, args, sig):
+    run_stiffness(ctx, report, arm, args.positions, args.force, args.load_start, args.load_end, args.window_s)
+
+
+def _motor_constant_options(p):
+    p.add_argument("--torque", default=f"{bagio.TRUE_JOINT_STATES}:effort", help="TOPIC:FIELD of the torque")
+    p.add_argument("--min-torque-fraction", type=float, default=0.15, help="leave out |torque| below this x max")
+
+
+@analysis("motor-constant", "Motor constant (fig. 2-4)",
+          "k_m from the least-squares line of |torque| vs sqrt(P) (fig. 2-4)", arm=True,
+          arguments=_motor_constant_options)
+def _motor_constant(ctx, report, arm, args, sig):
+    run_motor_constant(ctx, report, arm, sig(args.torque), args.min_torque_fraction)
+
+
+@analysis("temperatures", "Winding temperatures", f"winding temperatures from {bagio.DRIVE_STATUS}", arm=True)
+def _temperatures(ctx, report, arm, args, sig):
+    run_temperatures(ctx, report, arm)

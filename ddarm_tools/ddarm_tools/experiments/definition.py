@@ -7,6 +7,8 @@ and which metric of which analysis answers which row of the thesis seed-value ta
 """
 from __future__ import annotations
 
+import argparse
+import difflib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,9 +16,65 @@ from typing import Any
 
 import yaml
 
+from ddarm_description.parameters import parameter_specs
 from ddarm_description.paths import config_dir as _description_config
 
 JOINTS = ("joint1", "joint2", "joint3")
+ROS_PARAMETERS = {"use_sim_time"}
+"""Parameters every ROS node has besides its declared ones."""
+
+
+def node_parameters() -> dict[str, type]:
+    """The declared parameters of each node a definition configures (the same dataclasses the
+    nodes declare), so a definition is checked against what the node will accept."""
+    from ddarm_control.commander import CommanderParameters
+    from ddarm_control.params import ServoNodeParameters
+    from ddarm_sim.parameters import SimNodeParameters
+    from ddarm_torque_estimator.parameters import EstimatorParameters
+    return {"sim": SimNodeParameters, "servos": ServoNodeParameters, "commander": CommanderParameters,
+            "estimator": EstimatorParameters}
+
+
+def _check_parameters(path: Path, where: str, values: dict[str, Any], declared: type) -> None:
+    """Every key of ``values`` is a declared parameter of the node, with a value its declaration accepts."""
+    specs = {s.name: s for s in parameter_specs(declared)}
+    for key, value in values.items():
+        if key in ROS_PARAMETERS:
+            continue
+        if key not in specs:
+            close = difflib.get_close_matches(key, specs, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ExperimentError(f"{path}: {where}.{key}: not a parameter of this node{hint}")
+        reason = specs[key].check(tuple(value) if isinstance(value, list) else value)
+        if reason:
+            raise ExperimentError(f"{path}: {where}.{key}: {reason}")
+
+
+class _ArgumentError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):     # argparse would exit the process
+        raise _ArgumentError(message)
+
+
+def _check_analysis(path: Path, where: str, analysis: "Analysis") -> None:
+    """A ddarm-analyze analysis is registered and accepts its arguments (another package's tool is
+    checked when it runs)."""
+    if analysis.package:
+        return
+    from ddarm_tools.analysis.cli import add_common_arguments
+    from ddarm_tools.analysis.registry import ANALYSES
+    if analysis.command not in ANALYSES:
+        raise ExperimentError(f"{path}: {where}.command: unknown analysis {analysis.command!r} "
+                              f"(known: {', '.join(ANALYSES)})")
+    parser = _Parser(prog=analysis.command, add_help=False)
+    add_common_arguments(parser, ANALYSES[analysis.command])
+    try:
+        parser.parse_args(["--bag", "bag", "--out", "out", *analysis.args])
+    except _ArgumentError as exc:
+        raise ExperimentError(f"{path}: {where}.args: {exc}") from None
 
 
 class ExperimentError(ValueError):
@@ -116,6 +174,14 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         if not isinstance(package, str) or (package and not package.startswith("ddarm_")):
             raise ExperimentError(f"{path}: analyses[{i}].package must name a ddarm package, got {package!r}")
         analyses.append(Analysis(item["command"], tuple(str(a) for a in args), str(item.get("label", "")), package))
+        _check_analysis(path, f"analyses[{i}]", analyses[-1])
+    declared = node_parameters()
+    _check_parameters(path, "sim", _mapping(data.get("sim"), f"{path}: sim"), declared["sim"])
+    for joint, params in servos.items():
+        _check_parameters(path, f"servos.{joint}", params or {}, declared["servos"])
+    for section in ("commander", "estimator"):
+        if section in data:
+            _check_parameters(path, section, _mapping(data[section], f"{path}: {section}"), declared[section])
     rows = _mapping(data.get("rows"), f"{path}: rows")
     labels = {a.name for a in analyses}
     for row, metric in rows.items():
