@@ -10,6 +10,7 @@ import math
 import time
 
 import numpy as np
+
 from ddarm_description.motors import RippleHarmonic, load_catalogue
 from ddarm_torque_estimator.estimator import TorqueEstimator, uncalibrated
 

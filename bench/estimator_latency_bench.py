@@ -21,9 +21,9 @@ import sys
 import time
 from pathlib import Path
 
-from ddarm_description.testing import held_domain
-
 import numpy as np
+
+from ddarm_description.testing import held_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 NODE_EXE = ROOT / "install/ddarm_torque_estimator/lib/ddarm_torque_estimator/estimator_node"
@@ -31,8 +31,8 @@ JOINTS = ("joint1", "joint2", "joint3")
 
 
 def core_rates(block: int) -> tuple[float, float]:
-    from ddarm_torque_estimator.estimator import TorqueEstimator, load_calibrations
     from ddarm_description.motors import load_catalogue
+    from ddarm_torque_estimator.estimator import TorqueEstimator, load_calibrations
 
     cal = load_calibrations(ROOT / "ddarm_torque_estimator/config/calibration_mit_3dof.yaml")["joint2"]
     est = TorqueEstimator(cal, load_catalogue().sensors)
@@ -95,7 +95,7 @@ def end_to_end(ticks: int, domain: int) -> dict[str, float]:
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10**9)
             msg.name, msg.position = list(JOINTS), theta
             states.publish(msg)
-            for j, pub in enumerate(phases):
+            for pub in phases:
                 m = JointState()
                 m.header.stamp = msg.header.stamp
                 m.name = ["phase_a", "phase_b", "phase_c"]

@@ -43,6 +43,7 @@ def ping_pong(round_trips: int) -> dict[str, float]:
     import rclpy
     from rclpy.experimental import EventsExecutor
     from std_msgs.msg import Float64
+
     from ddarm_description.ros_node import QOS
     echo = subprocess.Popen([sys.executable, "-c", ECHO])
     rclpy.init()
@@ -100,6 +101,7 @@ def one_process(sim_seconds: float) -> dict[str, float]:
     import rclpy
     from rclpy.experimental import EventsExecutor
     from rclpy.parameter import Parameter
+
     from ddarm_control.commander_node import CommanderNode
     from ddarm_control.servo_node import ServoNode
     from ddarm_sim.sim_node import SimNode

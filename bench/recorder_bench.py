@@ -18,7 +18,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -30,8 +29,8 @@ RECORDER_EXE = ROOT / "install/ddarm_tools/lib/ddarm_tools/recorder_node"
 
 
 def joint_state_cdr(k: int) -> bytes:
-    from sensor_msgs.msg import JointState
     from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
     msg = JointState(name=["joint1", "joint2", "joint3"], position=[0.1 * k, 0.2, 0.3], velocity=[1.0, 2.0, 3.0],
                      effort=[0.5, 0.6, 0.7])
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(k * 10**6, 10**9)

@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='ddarm developers',
     maintainer_email='ddarm@example.com',
-    description='Arm model of the MIT 3-dof direct-drive arm: parameter sets, motor catalogue, kinematics, inertia tensor, URDF generator.',
+    description=('Arm model of the MIT 3-dof direct-drive arm: parameter sets, motor catalogue, kinematics, '
+                 'inertia tensor, URDF generator.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

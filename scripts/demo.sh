@@ -25,7 +25,7 @@ bash "$root/scripts/bringup.sh"
 python - "$DDARM_RUN_DIR/sim.log" <<'PY'
 import sys, time
 log, end = sys.argv[1], time.monotonic() + 600
-while "reached duration_s" not in open(log).read():
+while "lockstep tick wall time" not in open(log).read():    # the simulator's last line
     if time.monotonic() > end:
         sys.exit(f"demo: the simulator did not reach its duration within 600 s; see {log}")
     time.sleep(0.2)

@@ -7,13 +7,13 @@ the ``profile`` parameter's choices, its validation and ``build_profile`` all fo
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
-from ddarm_description.parameters import declared
 
 from ddarm_description import ArmModel
+from ddarm_description.parameters import declared
 
 from .profiles import (
     CHIRP_SWEEPS,
@@ -195,7 +195,7 @@ class CommanderParameters:
         return None
 
 
-def build_profile(p: "CommanderParameters", arm: ArmModel, start_q: np.ndarray,
+def build_profile(p: CommanderParameters, arm: ArmModel, start_q: np.ndarray,
                   goal: np.ndarray | None = None) -> Profile:
     """The profile ``p`` describes, starting from the reference ``start_q``; ``goal`` replaces
     ``target``. Raises ProfileError (a ValueError) with the reason when it cannot be built or would
@@ -206,6 +206,6 @@ def build_profile(p: "CommanderParameters", arm: ArmModel, start_q: np.ndarray,
     return POSITION_PROFILES[p.profile](p, arm, start_q, target)
 
 
-def build_torque_profile(p: "CommanderParameters") -> Profile | None:
+def build_torque_profile(p: CommanderParameters) -> Profile | None:
     """The torque demand (Nm per joint, in the samples' ``position``) that ``p`` describes, or None."""
     return None if p.torque_profile == "none" else TORQUE_PROFILE_BUILDERS[p.torque_profile](p)

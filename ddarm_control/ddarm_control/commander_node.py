@@ -17,10 +17,6 @@ wait for by stamp, as position servos wait for the references.
 from __future__ import annotations
 
 import numpy as np
-from ddarm_description.ros_node import LATCHED as LATCHED_QOS
-from ddarm_description.ros_node import QOS, ThrottledErrors, run_node, stamp_ns, to_stamp
-from ddarm_description.ros_node import STAMPED_INPUT as STAMPED_INPUT_QOS
-from ddarm_description.ros_parameters import declare, on_change
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -29,6 +25,10 @@ from std_msgs.msg import Bool, Float64
 
 from ddarm_description import load_arm
 from ddarm_description import topics as T
+from ddarm_description.ros_node import LATCHED as LATCHED_QOS
+from ddarm_description.ros_node import QOS, ThrottledErrors, run_node, stamp_ns, to_stamp
+from ddarm_description.ros_node import STAMPED_INPUT as STAMPED_INPUT_QOS
+from ddarm_description.ros_parameters import declare, on_change
 
 from .commander import CommanderParameters, build_profile, build_torque_profile
 from .profiles import Profile

@@ -45,7 +45,7 @@ class CurrentLoop:
     dc_gain: float
 
     @classmethod
-    def from_drive(cls, drive: DriveModel) -> "CurrentLoop":
+    def from_drive(cls, drive: DriveModel) -> CurrentLoop:
         return cls(drive.kt_nm_per_a, drive.current_loop_time_constant_s, drive.current_loop_dc_gain)
 
     @property

@@ -11,11 +11,10 @@ from dataclasses import dataclass, fields
 from enum import Enum
 from typing import Any
 
+from ddarm_description import topics as T
 from ddarm_description.parameters import ParameterSpec, check_fields, declared, with_changes
 from ddarm_description.parameters import parameter_specs as _specs
 from ddarm_description.parameters import parameter_table_markdown as _table
-
-from ddarm_description import topics as T
 
 from .design import PVA_MIN_POLE_RATIO
 
@@ -125,7 +124,7 @@ class ServoParameters:
                     f"appc_gain_min_ratio ({self.appc_gain_min_ratio})")
         return None
 
-    def with_changes(self, **changes: Any) -> "ServoParameters":
+    def with_changes(self, **changes: Any) -> ServoParameters:
         return with_changes(self, **changes)
 
 

@@ -13,8 +13,6 @@ import sys
 import time
 
 import numpy as np
-from ddarm_description.ros_node import ThrottledErrors, default_namespace, qos_profile, run_node, stamp_ns, to_stamp
-from ddarm_description.ros_parameters import declare, on_change
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -25,6 +23,8 @@ from std_msgs.msg import Float64
 
 from ddarm_description import load_arm
 from ddarm_description import topics as T
+from ddarm_description.ros_node import ThrottledErrors, default_namespace, qos_profile, run_node, stamp_ns, to_stamp
+from ddarm_description.ros_parameters import declare, on_change
 
 from .laws import JointServo
 from .params import Mode, ReferenceSource, ServoNodeParameters, TorqueSource

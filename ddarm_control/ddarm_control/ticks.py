@@ -111,6 +111,9 @@ class TickAssembler:
     def offer(self, name: str, stamp: int, value: object) -> list[TickInputs]:
         """Input ``name`` for tick ``stamp``; ``value`` None: it came, unusable (its last value counts)."""
         self._inputs[name][stamp] = self._last[name] if value is None else value
+        # staleness counts from an input's last arrival, whichever tick is being assembled
+        last = self._last_seen[name]
+        self._last_seen[name] = stamp if last is None else max(last, stamp)
         return self._complete()
 
     def _stale_value(self, name: str) -> object:
@@ -140,7 +143,6 @@ class TickAssembler:
     def _value(self, name: str, k: int) -> tuple[bool, object, int | None]:
         """(ready, value, ns since last seen when held) of one input for tick k."""
         if k in self._inputs[name]:
-            self._last_seen[name] = k
             return True, self._inputs[name][k], None
         last = self._last_seen[name]
         since = k - (last if last is not None else self._first_stamp)

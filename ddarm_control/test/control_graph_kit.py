@@ -14,9 +14,9 @@ import os
 import signal
 import subprocess
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import rclpy
@@ -30,9 +30,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from ddarm_control.plant import SensorOptions, SingleJointPlant
+from ddarm_description import load_arm
 from ddarm_description.ros_node import QOS, stamp_ns, to_stamp
 from ddarm_description.ros_node import STAMPED_INPUT as STAMPED_INPUT_QOS
-from ddarm_description import load_arm
 from ddarm_description.testing import reserved_domain  # noqa: F401  (the test modules' domains)
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from control_graph_kit import FakeSim, RosSide, commander_process, reserved_domain
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
-from control_graph_kit import FakeSim, RosSide, commander_process, reserved_domain
 from ddarm_control.profiles import MinimumJerkMove, SineProfile, cartesian_target
 from ddarm_description.ros_node import LATCHED as LATCHED_QOS
 from ddarm_description.ros_node import QOS, stamp_ns
@@ -168,7 +168,8 @@ def test_file_playback_and_cartesian_target(graph, commander, tmp_path):
     q0 = sim.q0
     rows = [q0 + [0.0, 0.01, 0.0], q0 + [0.0, -0.01, 0.02]]
     path = tmp_path / "ref.csv"
-    path.write_text("# App. C reference file, rad\n" + "\n".join(",".join(repr(float(v)) for v in r) for r in rows) + "\n")
+    path.write_text("# App. C reference file, rad\n"
+                    + "\n".join(",".join(repr(float(v)) for v in r) for r in rows) + "\n")
     commander(profile="file", start="immediate", reference_file=str(path), dwell_s=0.01, loops=2)
     sim.wait_ready()
     sim.step(60)

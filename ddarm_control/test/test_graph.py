@@ -9,12 +9,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from control_graph_kit import ROOT, RosSide, reserved_domain, ros_env
 from sensor_msgs.msg import JointState
 
-from control_graph_kit import ROOT, RosSide, reserved_domain, ros_env
 from ddarm_control.plant import step_metrics
-from ddarm_description.ros_node import QOS, stamp_ns
 from ddarm_description import load_arm
+from ddarm_description.ros_node import QOS, stamp_ns
 
 pytestmark = pytest.mark.integration
 DOMAIN = reserved_domain()

@@ -5,12 +5,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ddarm_description import load_arm
-from ddarm_control.design import (CurrentLoop, closed_loop_polynomial, pv_gains,
-                                  pva_gains)
+from ddarm_control.design import CurrentLoop, closed_loop_polynomial, pv_gains, pva_gains
 from ddarm_control.laws import JointServo
 from ddarm_control.params import Mode, ServoParameters, parameter_specs, parameter_table_markdown
 from ddarm_control.plant import SensorOptions, SingleJointPlant, run_closed_loop, step_response
+from ddarm_description import load_arm
 
 ARM = load_arm("mit_3dof")
 DOC = Path(__file__).resolve().parents[2] / "docs" / "CONTROL.md"
@@ -253,9 +252,9 @@ def test_every_parameter_is_declared_and_documented():
 
 
 def test_the_node_parameter_tables_are_documented():
-    from ddarm_description.parameters import parameter_table_markdown as table
     from ddarm_control.commander import CommanderParameters
     from ddarm_control.params import ServoNodeParameters
+    from ddarm_description.parameters import parameter_table_markdown as table
     text = DOC.read_text()
     assert table(ServoNodeParameters, ServoParameters) in text, "regenerate the servo node table in docs/CONTROL.md"
     assert table(CommanderParameters) in text, "regenerate the commander table in docs/CONTROL.md"

@@ -3,10 +3,21 @@
 import numpy as np
 import pytest
 
+from ddarm_control.profiles import (
+    ChirpProfile,
+    DelayedStep,
+    FilePlayback,
+    MinimumJerkMove,
+    ProfileError,
+    SineProfile,
+    StaircaseProfile,
+    StepProfile,
+    TrapezoidalMove,
+    cartesian_move,
+    cartesian_target,
+    parse_reference_csv,
+)
 from ddarm_description import UnreachableError, load_arm
-from ddarm_control.profiles import (ChirpProfile, DelayedStep, FilePlayback, MinimumJerkMove, ProfileError,
-                                    SineProfile, StaircaseProfile, StepProfile, TrapezoidalMove, cartesian_move,
-                                    cartesian_target, parse_reference_csv)
 
 ARM = load_arm("mit_3dof")
 DT = 1e-3
@@ -15,7 +26,8 @@ DT = 1e-3
 def _samples(profile, dt=DT, extra=0.05):
     t = np.arange(0.0, profile.duration_s + extra, dt)
     s = [profile.sample(x) for x in t]
-    return t, np.array([x.position for x in s]), np.array([x.velocity for x in s]), np.array([x.acceleration for x in s])
+    return (t, np.array([x.position for x in s]), np.array([x.velocity for x in s]),
+            np.array([x.acceleration for x in s]))
 
 
 def test_step_and_sine_definitions():
@@ -26,7 +38,8 @@ def test_step_and_sine_definitions():
     moving = t < 1.0
     np.testing.assert_allclose(q[moving, 0], 1.0 + 0.2 * np.sin(4 * np.pi * t[moving]), atol=1e-12)
     # the velocity is the derivative of the position: central differences, O(dt²) ≈ 1e-4 rel
-    np.testing.assert_allclose(np.gradient(q[moving, 0], DT)[1:-1], v[moving, 0][1:-1], rtol=0, atol=2e-4 * 0.2 * 4 * np.pi * 4 * np.pi)
+    np.testing.assert_allclose(np.gradient(q[moving, 0], DT)[1:-1], v[moving, 0][1:-1], rtol=0,
+                               atol=2e-4 * 0.2 * 4 * np.pi * 4 * np.pi)
     assert p.done(1.0) and p.progress(0.5) == 0.5
     with pytest.raises(ProfileError, match="frequency"):
         SineProfile([1.0], [0.2], -1.0, 1.0)
@@ -39,7 +52,8 @@ def test_chirp_sweeps_and_derivatives_agree():
     inner = slice(2, -2)
     # central differences at 0.1 ms against the analytic derivatives: error ~ (ω dt)²/6 ≤ 0.3 %
     np.testing.assert_allclose(np.gradient(q[:, 0], 1e-4)[inner], v[inner, 0], atol=0.003 * 0.01 * 2 * np.pi * 20)
-    np.testing.assert_allclose(np.gradient(v[:, 0], 1e-4)[inner], a[inner, 0], atol=0.006 * 0.01 * (2 * np.pi * 20) ** 2)
+    np.testing.assert_allclose(np.gradient(v[:, 0], 1e-4)[inner], a[inner, 0],
+                               atol=0.006 * 0.01 * (2 * np.pi * 20) ** 2)
 
 
 
@@ -51,7 +65,8 @@ def test_logarithmic_chirp_spends_equal_time_per_decade():
     inner = slice(2, -2)
     # same central-difference bound as the linear chirp, at 0.01 ms and 100 Hz: (ω dt)²/6 < 1e-4
     np.testing.assert_allclose(np.gradient(q[:, 0], 1e-5)[inner], v[inner, 0], atol=1e-3 * 0.01 * 2 * np.pi * 100)
-    np.testing.assert_allclose(np.gradient(v[:, 0], 1e-5)[inner], a[inner, 0], atol=2e-3 * 0.01 * (2 * np.pi * 100) ** 2)
+    np.testing.assert_allclose(np.gradient(v[:, 0], 1e-5)[inner], a[inner, 0],
+                               atol=2e-3 * 0.01 * (2 * np.pi * 100) ** 2)
     # zero crossings: the instantaneous frequency from their spacing follows f0 (f1/f0)^(t/T)
     up = np.nonzero((q[:-1, 0] < 0) & (q[1:, 0] >= 0))[0]
     mid, period = 0.5 * (t[up[1:]] + t[up[:-1]]), np.diff(t[up])

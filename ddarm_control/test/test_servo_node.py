@@ -7,11 +7,11 @@ import time
 
 import numpy as np
 import pytest
+from control_graph_kit import FakeSim, RosSide, reserved_domain, servo_process
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from control_graph_kit import FakeSim, RosSide, reserved_domain, servo_process
 from ddarm_control.plant import step_metrics
 from ddarm_description.ros_node import QOS
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from ddarm_control.ticks import (PHASE_CURRENTS, REFERENCES, TORQUE_ESTIMATES, Measurement, TickAssembler)
+from ddarm_control.ticks import PHASE_CURRENTS, REFERENCES, TORQUE_ESTIMATES, Measurement, TickAssembler
 
 MS = 1_000_000
 

@@ -2,8 +2,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 
@@ -53,10 +54,10 @@ class Fields:
             return default
         return self.data[key]
 
-    def sub(self, key: str) -> "Fields":
+    def sub(self, key: str) -> Fields:
         return Fields(self.raw(key), self.source, self.path(key), self.error_type)
 
-    def items(self, key: str) -> list["Fields"]:
+    def items(self, key: str) -> list[Fields]:
         """A list of mappings at ``key``, each as Fields (``key[i]``)."""
         value = self.raw(key)
         if not isinstance(value, list):

@@ -90,7 +90,7 @@ class ArmModel:
 
     @classmethod
     def from_params(cls, params: ArmParameters, catalogue: MotorCatalogue | None = None,
-                    payload_kg: float = 0.0) -> "ArmModel":
+                    payload_kg: float = 0.0) -> ArmModel:
         return cls(params, catalogue, payload_kg)
 
     @property

@@ -28,7 +28,7 @@ import sys
 import threading
 import time
 import traceback
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import rclpy
 from builtin_interfaces.msg import Time

@@ -11,9 +11,9 @@ import os
 import signal
 import subprocess
 import time
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Iterator
 
 LOCK_DIR = Path("/tmp/ddarm_test_domains")
 FASTDDS_PORT_BASE, FASTDDS_DOMAIN_GAIN = 7400, 250
@@ -113,7 +113,8 @@ class LoggedProcess:
         try:
             return self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
-            raise AssertionError(f"{self.popen.args[0]} ignored signal {sig} for {timeout} s:\n{self.output()}")
+            raise AssertionError(f"{self.popen.args[0]} ignored signal {sig} for {timeout} s:\n"
+                                 f"{self.output()}") from None
         finally:
             self.close()
 

@@ -7,8 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from ddarm_description.testing import (EPHEMERAL_PORTS, INTERACTIVE_DOMAIN_IDS, SAFE_DOMAIN_IDS, domain_ports,
-                                       held_domain)
+from ddarm_description.testing import (
+    EPHEMERAL_PORTS,
+    INTERACTIVE_DOMAIN_IDS,
+    SAFE_DOMAIN_IDS,
+    domain_ports,
+    held_domain,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 PARTICIPANTS = 40

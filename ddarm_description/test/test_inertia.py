@@ -19,8 +19,8 @@ def _kinetic_energy_fd(arm, q, qd, h=1e-3):
     """½ Σ m v² + ½ ωᵀ I_world ω from finite differences of the body poses along q̇."""
     total = 0.0
     for body in arm.bodies:
-        v = _d4(lambda s: arm.body_pose(body, q + s * qd)[1], h)
-        rdot = _d4(lambda s: arm.body_pose(body, q + s * qd)[0], h)
+        v = _d4(lambda s, body=body: arm.body_pose(body, q + s * qd)[1], h)
+        rdot = _d4(lambda s, body=body: arm.body_pose(body, q + s * qd)[0], h)
         rot = arm.body_pose(body, q)[0]
         w_hat = rdot @ rot.T
         w = np.array([w_hat[2, 1], w_hat[0, 2], w_hat[1, 0]])
@@ -129,7 +129,8 @@ def test_kd_types_match_appendix_D():
         (a, b) = _kd_links(t1)
         I1, I2 = a.inertia_kg_m2[1], b.inertia_kg_m2[1]
         c2 = np.cos(q2)
-        d = np.array([[I1 + a.mass_kg * a.com_m ** 2 + I2 + b.mass_kg * (b.com_m ** 2 + 2 * b.com_m * a.length_m * c2 + a.length_m ** 2),
+        d = np.array([[I1 + a.mass_kg * a.com_m ** 2 + I2 + b.mass_kg * (b.com_m ** 2 + 2 * b.com_m * a.length_m * c2
+                                                                         + a.length_m ** 2),
                        I2 + b.mass_kg * (b.com_m ** 2 + b.com_m * a.length_m * c2)],
                       [0, I2 + b.mass_kg * b.com_m ** 2]])
         d[1, 0] = d[0, 1]
@@ -160,9 +161,9 @@ def test_coriolis_satisfies_passivity_and_lagrange(arm, rng):
         g_dot = np.einsum("ijk,k->ij", arm.inertia_derivative(q), qd)
         np.testing.assert_allclose(g_dot - 2 * c_matrix, -(g_dot - 2 * c_matrix).T, atol=1e-10)
         h = 1e-3
-        dgq_dt = _d4(lambda s: arm.inertia_matrix(q + s * qd) @ qd, h)
-        dT_dq = np.array([_d4(lambda s: 0.5 * qd @ arm.inertia_matrix(q + s * np.eye(arm.n)[k]) @ qd, h)
-                          for k in range(arm.n)])
+        dgq_dt = _d4(lambda s, q=q, qd=qd: arm.inertia_matrix(q + s * qd) @ qd, h)
+        dT_dq = np.array([_d4(lambda s, q=q, qd=qd, k=k: 0.5 * qd @ arm.inertia_matrix(q + s * np.eye(arm.n)[k]) @ qd,
+                              h) for k in range(arm.n)])
         np.testing.assert_allclose(arm.coriolis(q, qd), dgq_dt - dT_dq, atol=1e-9)
 
 
@@ -170,7 +171,7 @@ def test_gravity_is_gradient_of_potential(arm):
     def potential(q):
         return sum(b.mass_kg * arm.gravity * arm.body_pose(b, q)[1][2] for b in arm.bodies)
     for q in random_configurations(arm, 5, seed=10):
-        grad = np.array([_d4(lambda s: potential(q + s * np.eye(arm.n)[k]), 1e-3) for k in range(arm.n)])
+        grad = np.array([_d4(lambda s, q=q, k=k: potential(q + s * np.eye(arm.n)[k]), 1e-3) for k in range(arm.n)])
         np.testing.assert_allclose(arm.gravity_torque(q), grad, atol=1e-9)
 
 

@@ -12,7 +12,7 @@ def _d4(f, h=1e-3):
 
 def test_jacobian_equals_finite_differences_of_fk(arm):
     for q in random_configurations(arm, 10, seed=1):
-        numeric = np.column_stack([_d4(lambda s: arm.tip_position(q + s * np.eye(arm.n)[k]))
+        numeric = np.column_stack([_d4(lambda s, q=q, k=k: arm.tip_position(q + s * np.eye(arm.n)[k]))
                                    for k in range(arm.n)])
         np.testing.assert_allclose(arm.tip_jacobian(q), numeric, atol=1e-10)
 
@@ -43,7 +43,8 @@ def test_mit_ik_returns_the_over_the_back_branch_where_it_exists():
     arm = load_arm("mit_3dof")
     counts = [len(arm.inverse_kinematics(arm.tip_position(q))) for q in random_configurations(arm, 300, seed=4)]
     assert max(counts) == 2 and min(counts) == 1
-    q = next(q for q in random_configurations(arm, 300, seed=4) if len(arm.inverse_kinematics(arm.tip_position(q))) == 2)
+    q = next(q for q in random_configurations(arm, 300, seed=4)
+             if len(arm.inverse_kinematics(arm.tip_position(q))) == 2)
     a, b = arm.inverse_kinematics(arm.tip_position(q))
 
     def radial(s):   # tip coordinate along the arm's own radial direction

@@ -1,6 +1,8 @@
 """The colcon workspace: five ament_python packages of the documented shape."""
 import importlib
 import re
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -193,3 +195,12 @@ def test_a_package_imports_only_the_ddarm_packages_it_depends_on(name):
     assert _ddarm_imports(name) <= declared, f"{name} imports {_ddarm_imports(name) - declared} undeclared"
     if name in ("ddarm_sim", "ddarm_control", "ddarm_torque_estimator"):
         assert declared == {"ddarm_description"}, declared
+
+
+def test_the_workspace_passes_the_linter():
+    """ruff (pinned in requirements.txt, configured in ruff.toml): a lint error fails the suite, so CI
+    enforces it."""
+    ruff = Path(sys.executable).with_name("ruff")
+    assert ruff.exists(), f"{ruff} missing: run scripts/setup.sh"
+    done = subprocess.run([str(ruff), "check", "--no-cache", str(ROOT)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr

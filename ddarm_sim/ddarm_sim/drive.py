@@ -29,14 +29,17 @@ from __future__ import annotations
 
 import cmath
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum, IntFlag
-from typing import NamedTuple, Sequence
+from typing import NamedTuple
 
 import numpy as np
+
 from ddarm_description.motors import PHASE_ANGLES_RAD, THREE_PHASE_FACTOR, DriveModel
 
 from .thermal import derate_factor
+
 _TO_PHASES = np.exp(1j * PHASE_ANGLES_RAD)                    # i_p = Im(X e^{jφ_p}) + i0
 _FROM_PHASES = (2.0j / 3.0) * np.exp(-1j * PHASE_ANGLES_RAD)  # X = Σ_p i_p (2j/3) e^{-jφ_p}
 _PHASES = PHASE_ANGLES_RAD.tolist()

@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 import pybullet
-from ddarm_description.urdf import UrdfModel, generate_urdf
 
 from ddarm_description import ArmModel
+from ddarm_description.urdf import UrdfModel, generate_urdf
 
 
 @dataclass(frozen=True)
@@ -131,7 +131,8 @@ class Mechanism:
         """Place the closed chain at joint vector q (rad), velocities qd (rad/s, default 0)."""
         q = np.asarray(q, float)
         qd = np.zeros(self.arm.n) if qd is None else np.asarray(qd, float)
-        if q.shape != (self.arm.n,) or qd.shape != (self.arm.n,) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        if (q.shape != (self.arm.n,) or qd.shape != (self.arm.n,)
+                or not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)))):
             raise ValueError(f"reset needs finite joint vectors of length {self.arm.n}")
         angles = self.urdf.joint_positions(q)
         rates = self.urdf.joint_positions(qd)       # the map is linear, so it maps rates too

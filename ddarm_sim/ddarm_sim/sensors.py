@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
 from ddarm_description.motors import SensorSpec
 
 

@@ -13,9 +13,6 @@ import time
 
 import numpy as np
 import rclpy
-from ddarm_description.ros_node import LATCHED as LATCHED_QOS
-from ddarm_description.ros_node import QOS, StartupError, ThrottledErrors, run_node, stamp_ns, to_stamp
-from ddarm_description.ros_parameters import declare, on_change
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -24,6 +21,9 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
 from ddarm_description import topics as T
+from ddarm_description.ros_node import LATCHED as LATCHED_QOS
+from ddarm_description.ros_node import QOS, StartupError, ThrottledErrors, run_node, stamp_ns, to_stamp
+from ddarm_description.ros_parameters import declare, on_change
 
 from .drive import DriveFault
 from .lockstep import LockstepGate, Offer
@@ -387,7 +387,8 @@ class SimNode(Node):
             return
         deadline = None
         for node in self._recorded_ns:
-            while node not in self._recorders_behind and self._recorder_lag_ticks(node, tick) > window and self._running():
+            while (node not in self._recorders_behind and self._recorder_lag_ticks(node, tick) > window
+                   and self._running()):
                 now = time.monotonic()
                 deadline = deadline or now + self.params.recorder_timeout_s
                 if now > deadline:
@@ -495,7 +496,8 @@ def _make_node() -> SimNode:
 
 
 def main(args=None) -> int:
-    return run_node(_make_node, args, logger_name="ddarm.sim", loop=lambda node, executor, stop: node.run(executor, stop))
+    return run_node(_make_node, args, logger_name="ddarm.sim",
+                    loop=lambda node, executor, stop: node.run(executor, stop))
 
 
 if __name__ == "__main__":

@@ -9,9 +9,10 @@ is stable and exact for piecewise-constant power (docs/DRIVE_MODEL.md §4).
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
+
 from ddarm_description.motors import MotorSpec
 
 ABSOLUTE_ZERO_C = -273.15

@@ -62,7 +62,7 @@ def wait_exit(proc: subprocess.Popen, timeout: float) -> int:
         return proc.wait(timeout)
     except subprocess.TimeoutExpired:
         stop(proc)
-        raise AssertionError(f"process {proc.args[0]} did not finish within {timeout} s")
+        raise AssertionError(f"process {proc.args[0]} did not finish within {timeout} s") from None
 
 
 def wait_for_line(log: Path, text: str, timeout: float) -> None:

@@ -8,8 +8,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from ddarm_description.motors import load_catalogue
-from ddarm_sim.drive import (PHASE_ANGLES_RAD, BrakeParams, DriveBank, DriveFault, JointDriveConfig,
-                             PhaseSequence)
+from ddarm_sim.drive import PHASE_ANGLES_RAD, BrakeParams, DriveBank, DriveFault, JointDriveConfig, PhaseSequence
 
 CAT = load_catalogue()
 MOTORS = sorted(CAT.motors)

@@ -7,9 +7,15 @@ import numpy as np
 import pytest
 
 from ddarm_description.motors import load_catalogue
-from ddarm_sim.sensors import (SensorBank, adc_counts,
-                               adc_volts, isolation_output_v, nominal_phase_current_a, resolver_angle_rad,
-                               resolver_counts)
+from ddarm_sim.sensors import (
+    SensorBank,
+    adc_counts,
+    adc_volts,
+    isolation_output_v,
+    nominal_phase_current_a,
+    resolver_angle_rad,
+    resolver_counts,
+)
 
 SPEC = load_catalogue().sensors
 LSB_V = 1.0 / SPEC.adc_counts_per_v

@@ -10,11 +10,11 @@ import time
 import numpy as np
 import pytest
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from sim_testutil import Domain, responder_command, sim_command, start, stop, wait_exit, wait_for_line
@@ -138,8 +138,10 @@ def _set_parameter(node, name, value, kind):
     client = node.create_client(SetParameters, "/ddarm/sim/set_parameters")
     assert client.wait_for_service(timeout_sec=20)
     field = {ParameterType.PARAMETER_DOUBLE: "double_value", ParameterType.PARAMETER_DOUBLE_ARRAY: "double_array_value",
-             ParameterType.PARAMETER_STRING_ARRAY: "string_array_value", ParameterType.PARAMETER_INTEGER: "integer_value"}
-    request = SetParameters.Request(parameters=[ParameterMsg(name=name, value=ParameterValue(type=kind, **{field[kind]: value}))])
+             ParameterType.PARAMETER_STRING_ARRAY: "string_array_value",
+             ParameterType.PARAMETER_INTEGER: "integer_value"}
+    request = SetParameters.Request(parameters=[ParameterMsg(name=name,
+                                                             value=ParameterValue(type=kind, **{field[kind]: value}))])
     future = client.call_async(request)
     rclpy.spin_until_future_complete(node, future, timeout_sec=20)
     return future.result().results[0]
@@ -165,7 +167,8 @@ def test_bad_inputs_are_rejected_and_the_node_keeps_running(domain, tmp_path):
             f64.publish(Float64(data=value))
         stamped.publish(JointState(name=["joint2", "joint3"], effort=[1.0, 2.0]))
         stamped.publish(JointState(name=["joint9"], effort=[1.0]))
-        assert not _set_parameter(node, "external_torque_nm", [0.0, 1.0], ParameterType.PARAMETER_DOUBLE_ARRAY).successful
+        assert not _set_parameter(node, "external_torque_nm", [0.0, 1.0],
+                                  ParameterType.PARAMETER_DOUBLE_ARRAY).successful
         bad = _set_parameter(node, "passive_joints", ["joint7"], ParameterType.PARAMETER_STRING_ARRAY)
         assert not bad.successful and "must be one of" in bad.reason
         bad = _set_parameter(node, "speed_factor", -1.0, ParameterType.PARAMETER_DOUBLE)
@@ -259,7 +262,8 @@ def _start_waits_for(domain, tmp_path, parameter, first, then, report=False):
         subscriptions = {}
         for topic, kind in first:
             subscriptions[topic] = subscribe(topic, kind)
-        reporter = listener.create_publisher(DiagnosticArray, "/ddarm/listener/subscriptions", LATCHED) if report else None
+        reporter = listener.create_publisher(DiagnosticArray, "/ddarm/listener/subscriptions",
+                                             LATCHED) if report else None
 
         def publish_report(counts):
             status = DiagnosticStatus(name="ddarm/listener", values=[KeyValue(key=t, value=str(n))

@@ -13,11 +13,11 @@ import importlib
 import json
 import re
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
-from ddarm_description.ros_node import StartupError, run_node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import ParameterException
@@ -26,6 +26,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosgraph_msgs.msg import Clock
 
 from ddarm_description import topics as T
+from ddarm_description.ros_node import StartupError, run_node
 
 from .bag import BagError, BagWriter, QosDuration, QosProfileRecord, TopicSpec, WriterOptions
 from .bag.continuity import STAMPED_TYPES, StampContinuity, stamp_ns
@@ -71,7 +72,7 @@ class RecorderConfig:
         return self.output_dir / self.bag_name
 
     @classmethod
-    def declare(cls, node: Node) -> "RecorderConfig":
+    def declare(cls, node: Node) -> RecorderConfig:
         """Declare the parameters on ``node`` (type, range, description) and validate them."""
         def param(name: str, default: Any, description: str, *, int_range: tuple[int, int] | None = None,
                   float_range: tuple[float, float] | None = None) -> Any:

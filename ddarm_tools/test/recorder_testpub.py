@@ -16,7 +16,6 @@ import time
 import rclpy
 from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
 from recorder_testutil import BASE_TOPICS, IGNORED_TOPIC, LATE_TOPIC, LATE_TYPE, expected_fields
 
 QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,

@@ -6,9 +6,9 @@ import json
 
 import numpy as np
 import pytest
-from ddarm_description import load_arm
 from scipy import optimize
 
+from ddarm_description import load_arm
 from ddarm_tools.analysis import AnalysisInputError, bagio, synthetic
 from ddarm_tools.analysis.cli import main
 
@@ -132,7 +132,8 @@ def test_cli_step(demo_bag, tmp_path):
     # 0.2 % noise of the step shifts the 50 % crossing by < 0.1 ms (slope ~ 20 /s); ±0.5 ms
     assert m["delay_time_s"] == pytest.approx(delay, abs=5e-4)
     # the sampled maximum picks up the noise too: ~3 sigma = 0.6 % points
-    assert m["overshoot_pct"] == pytest.approx(100 * np.exp(-np.pi * P.step_zeta / np.sqrt(1 - P.step_zeta**2)), abs=1.0)
+    assert m["overshoot_pct"] == pytest.approx(100 * np.exp(-np.pi * P.step_zeta / np.sqrt(1 - P.step_zeta**2)),
+                                               abs=1.0)
     assert m["thesis"]["yt.step.delay.pv"]["thesis"] == 82
     given = analyze(tmp_path / "given", "step", "--bag", str(demo_bag), "--step-time", str(P.step_time_s))
     assert given["delay_time_s"] == pytest.approx(m["delay_time_s"], abs=1e-3)   # window ends at the record end
@@ -203,7 +204,8 @@ def test_cli_motor_constant_uses_the_winding_temperature(demo_bag, tmp_path):
     motor = load_arm("mit_3dof").catalogue.motor("bl25")
     hot = 1 + motor.thermal.resistance_tempco_per_k * (P.temperature_start_c[1] - motor.thermal.ambient_c)
     # ideal currents: τ/√P = kt/√(1.5 R(T)) exactly, to rounding
-    assert m["motor_constant_nm_per_sqrt_w"] == pytest.approx(motor.motor_constant_nm_per_sqrt_w / np.sqrt(hot), rel=1e-9)
+    assert m["motor_constant_nm_per_sqrt_w"] == pytest.approx(motor.motor_constant_nm_per_sqrt_w / np.sqrt(hot),
+                                                              rel=1e-9)
 
 
 def test_cli_temperatures_and_tip_profile(demo_bag, tmp_path):
@@ -262,7 +264,8 @@ def test_cli_rejects_malformed_bags_and_nan(tmp_path, capsys):
     t = np.arange(2000) / 1000.0
     y = np.where(t > 1.0, 1.0, 0.0)
     y[1500] = np.nan
-    bag = synthetic.write_bag(tmp_path / "nan.mcap", [synthetic.joint_states(bagio.JOINT_STATES, ("joint1",), t, y[:, None]),
-                                                      synthetic.joint_states(bagio.REFERENCES, ("joint1",), t, y[:, None])])
+    bag = synthetic.write_bag(tmp_path / "nan.mcap",
+                              [synthetic.joint_states(bagio.JOINT_STATES, ("joint1",), t, y[:, None]),
+                               synthetic.joint_states(bagio.REFERENCES, ("joint1",), t, y[:, None])])
     assert main(["step", "--bag", str(bag), "--out", str(tmp_path / "o")]) == 2
     assert "NaN" in capsys.readouterr().err

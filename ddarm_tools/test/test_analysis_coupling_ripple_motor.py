@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from ddarm_description import load_arm
 
+from ddarm_description import load_arm
 from ddarm_tools.analysis import AnalysisInputError
 from ddarm_tools.analysis import coupling as cp
 from ddarm_tools.analysis import motor as mo

@@ -5,7 +5,9 @@ import numpy as np
 import pytest
 from scipy import optimize, signal
 
-from ddarm_tools.analysis import AnalysisInputError, frequency as fr, step as st
+from ddarm_tools.analysis import AnalysisInputError
+from ddarm_tools.analysis import frequency as fr
+from ddarm_tools.analysis import step as st
 from ddarm_tools.analysis.synthetic import second_order
 
 FS = 1000.0

@@ -8,13 +8,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from ddarm_description import load_arm
 from ddarm_tools.calibration import calibrate
 from ddarm_tools.calibration import run as calibration_run
 from ddarm_tools.calibration.run import RunConfig, read_bag, segment, write_bag
 from ddarm_tools.calibration.sim_acceptance import SweepConfig, fig77_asymmetry, fig78_sweep
 from ddarm_torque_estimator.estimator import load_calibrations
-
-from ddarm_description import load_arm
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -140,7 +140,8 @@ def test_asymmetry_needs_unremoved_offsets_not_a_commutation_error(short_run, ca
     with capsys.disabled():
         for r in rows.values():
             print(r.line())
-    for variant in ("calibrated, with (A.i)", "commutation +10 deg el, with (A.i)", "commutation +30 deg el, with (A.i)"):
+    for variant in ("calibrated, with (A.i)", "commutation +10 deg el, with (A.i)",
+                    "commutation +30 deg el, with (A.i)"):
         # odd chain once offsets are removed: CCW/CW = 1 up to ADC rounding (0.1 % seen)
         assert np.all(np.abs(rows[variant].ratios - 1.0) < 0.01), variant
     # The commutation error scales both directions alike, by cos(30 deg el ± δ): the drive's 10-bit

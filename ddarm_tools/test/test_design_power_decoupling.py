@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from ddarm_description import ArmModel, decoupling_residuals, load_arm
 
+from ddarm_description import ArmModel, decoupling_residuals, load_arm
 from ddarm_tools.design import decoupling as dec
 from ddarm_tools.design import power as pw
 from ddarm_tools.design.analyses import DECOUPLED_COUPLING, DrivePair

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from ddarm_description import load_arm
 from mcap_ros2.writer import Writer
 from scipy.integrate import solve_ivp
 
+from ddarm_description import load_arm
 from ddarm_tools.bag.msgdef import ros2msg_definition
 from ddarm_tools.design import accel_sets as acc
 from ddarm_tools.design import replay as rp

@@ -3,7 +3,6 @@ recorded, stopped, analysed; metrics checked against physical claims with stated
 import json
 
 import numpy as np
-
 import pytest
 
 from ddarm_description.testing import held_domain

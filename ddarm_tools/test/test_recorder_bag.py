@@ -8,7 +8,7 @@ from mcap.reader import make_reader
 from mcap.records import Chunk, Message
 from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.rosbag2 import Reader
-from rosbags.typesys import Stores, get_typestore, get_types_from_msg
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from ddarm_tools.bag import BagError, BagWriter, QosProfileRecord, TopicSpec, WriterOptions, recover_bag
 from ddarm_tools.bag.msgdef import DELIMITER, field_dependencies, ros2msg_definition

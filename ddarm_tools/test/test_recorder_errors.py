@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 import pytest
-
-from recorder_testutil import ros_domain  # noqa: F401  (fixture)
-from recorder_testutil import run_tool, start_recorder
+from recorder_testutil import (
+    ros_domain,  # noqa: F401  (fixture)
+    run_tool,
+    start_recorder,
+)
 
 pytestmark = pytest.mark.integration
 

@@ -10,12 +10,19 @@ import yaml
 from mcap.exceptions import EndOfFile
 from mcap.records import Chunk, Message
 from mcap.stream_reader import StreamReader, breakup_chunk
+from recorder_testutil import (
+    BASE_TOPICS,
+    expected_fields,
+    fields_of,
+    read_report,
+    ros_domain,  # noqa: F401  (fixture)
+    run_tool,
+    start_publisher,
+    start_recorder,
+    tick_of,
+)
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
-
-from recorder_testutil import ros_domain  # noqa: F401  (fixture)
-from recorder_testutil import BASE_TOPICS, expected_fields, fields_of, read_report, run_tool, start_publisher, \
-    start_recorder, tick_of
 
 pytestmark = pytest.mark.integration
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)

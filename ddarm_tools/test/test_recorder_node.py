@@ -8,12 +8,20 @@ import time
 import pytest
 import yaml
 from mcap.reader import make_reader
+from recorder_testutil import (
+    BASE_TOPICS,
+    IGNORED_TOPIC,
+    LATE_TOPIC,
+    LATE_TYPE,
+    expected_fields,
+    fields_of,
+    read_report,
+    ros_domain,  # noqa: F401  (fixture)
+    start_publisher,
+    start_recorder,
+)
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
-
-from recorder_testutil import ros_domain  # noqa: F401  (fixture)
-from recorder_testutil import (BASE_TOPICS, IGNORED_TOPIC, LATE_TOPIC, LATE_TYPE, expected_fields, fields_of,
-                               read_report, start_publisher, start_recorder)
 
 pytestmark = pytest.mark.integration
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)

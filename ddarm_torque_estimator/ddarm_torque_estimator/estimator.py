@@ -23,12 +23,14 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import yaml
+
 from ddarm_description._fields import Fields, load_yaml
 from ddarm_description.errors import ParameterError
 from ddarm_description.motors import PHASE_ANGLES_RAD, THREE_PHASE_FACTOR, MotorSpec, RippleHarmonic, SensorSpec
@@ -77,7 +79,7 @@ class Calibration:
         if not self.checked:
             _validate(self, "<Calibration>")
 
-    def with_changes(self, **changes: Any) -> "Calibration":
+    def with_changes(self, **changes: Any) -> Calibration:
         return replace(self, **changes)
 
 

@@ -33,8 +33,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from ddarm_description.ros_node import StartupError, ThrottledErrors, run_node
-from ddarm_description.ros_parameters import declare, on_change
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -43,6 +41,8 @@ from std_msgs.msg import Float64
 
 from ddarm_description import load_arm
 from ddarm_description import topics as T
+from ddarm_description.ros_node import StartupError, ThrottledErrors, run_node
+from ddarm_description.ros_parameters import declare, on_change
 
 from .estimator import (
     FAULT_NONFINITE,
@@ -198,7 +198,8 @@ class EstimatorNode(Node):
         names = tuple(msg.name)
         cached, index = self._index_cache
         if names != cached:
-            index = [names.index(j) for j in self.params.joints] if all(j in names for j in self.params.joints) else None
+            index = ([names.index(j) for j in self.params.joints]
+                     if all(j in names for j in self.params.joints) else None)
             self._index_cache = (names, index)
         if index is None or len(msg.position) != len(names):
             self._malformed_input(T.JOINT_STATES.name, f"names {list(names)} with {len(msg.position)} positions; "
@@ -289,7 +290,8 @@ class EstimatorNode(Node):
             level, text = DiagnosticStatus.WARN, "UNCALIBRATED: " + self._calibration_note
         if p["dropped"] or p["malformed"]:
             level = DiagnosticStatus.ERROR
-            text = f"{p['dropped']} unmatched stamp(s) dropped, {p['malformed']} malformed message(s) this period; " + text
+            text = (f"{p['dropped']} unmatched stamp(s) dropped, "
+                    f"{p['malformed']} malformed message(s) this period; " + text)
         values = {"calibrated": str(calibrated).lower(), "calibration": self._calibration_note,
                   "published": self._published, "matched": m.matched, "unmatched_dropped": m.dropped,
                   "malformed": self._malformed, "duplicates": m.duplicates, "pending": m.pending,

@@ -10,7 +10,8 @@ paused simulator sends nothing: in both cases a stamp-time rule would keep or dr
 from __future__ import annotations
 
 from collections import OrderedDict
-from typing import Any, Hashable, Iterable
+from collections.abc import Hashable, Iterable
+from typing import Any
 
 
 class StampMatcher:

@@ -1,11 +1,10 @@
 """Shared fixtures: the catalogue's 25 cm motor (App. B's 9 pole pairs) and its sensor chain."""
 from __future__ import annotations
 
+import estimator_synthetic as synthetic
 import pytest
 
 from ddarm_description.motors import load_catalogue
-
-import estimator_synthetic as synthetic
 
 
 @pytest.fixture(scope="session")

@@ -53,7 +53,7 @@ class Chain:
             return tuple((h.per_revolution, h.amplitude, h.phase_rad) for h in self.motor.torque_ripple)
         return self.ripple
 
-    def with_(self, **kw) -> "Chain":
+    def with_(self, **kw) -> Chain:
         return replace(self, **kw)
 
     def kt_of_theta(self, theta: np.ndarray) -> np.ndarray:

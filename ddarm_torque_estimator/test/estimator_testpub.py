@@ -16,11 +16,10 @@ import sys
 import time
 
 import rclpy
+from estimator_testutil import ALL_JOINTS, JOINTS, chains, is_nan_tick, tick_sample
 from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
-
-from estimator_testutil import ALL_JOINTS, JOINTS, chains, is_nan_tick, tick_sample
 
 QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                  durability=DurabilityPolicy.VOLATILE)

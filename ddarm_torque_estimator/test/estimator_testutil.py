@@ -9,19 +9,17 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
 
+import estimator_synthetic as synthetic
 import numpy as np
 import pytest
 
+from ddarm_description.motors import load_catalogue
 from ddarm_description.testing import LoggedProcess as Proc
 from ddarm_description.testing import RosDomain, held_domain
-
-from ddarm_description.motors import load_catalogue
-
-import estimator_synthetic as synthetic
 
 ROOT = Path(__file__).resolve().parents[2]
 NODE_EXE = ROOT / "install/ddarm_torque_estimator/lib/ddarm_torque_estimator/estimator_node"

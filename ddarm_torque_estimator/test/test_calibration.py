@@ -3,12 +3,17 @@ from __future__ import annotations
 
 import math
 
+import estimator_synthetic as synthetic
 import numpy as np
 import pytest
 
-import estimator_synthetic as synthetic
-from ddarm_torque_estimator.calibration import (CalibrationData, CalibrationFitError, direction_sensitivities_v_per_nm,
-                                                fit_calibration, variation_pct_of_mean)
+from ddarm_torque_estimator.calibration import (
+    CalibrationData,
+    CalibrationFitError,
+    direction_sensitivities_v_per_nm,
+    fit_calibration,
+    variation_pct_of_mean,
+)
 from ddarm_torque_estimator.estimator import TorqueEstimator, load_calibrations, save_calibrations
 
 FIG78_TORQUE_NM = 50.0

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from ddarm_description.motors import RippleHarmonic
 from ddarm_torque_estimator.estimator import (
     FAULT_NONFINITE,

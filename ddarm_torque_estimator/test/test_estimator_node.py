@@ -5,11 +5,22 @@ import math
 import signal
 import time
 
+import estimator_synthetic as synthetic
 import numpy as np
 import pytest
 import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from estimator_testpub import MALFORMED_TICKS, UNMATCHED_TICKS
+from estimator_testutil import (  # noqa: F401
+    JOINTS,
+    chains,
+    is_nan_tick,
+    ros_domain,
+    start_node,
+    start_publisher,
+    tick_sample,
+)
 from rcl_interfaces.srv import SetParameters
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
@@ -17,11 +28,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-import estimator_synthetic as synthetic
 from ddarm_torque_estimator.calibration import CalibrationData, fit_calibration
 from ddarm_torque_estimator.estimator import TorqueEstimator, load_calibrations, save_calibrations
-from estimator_testpub import MALFORMED_TICKS, UNMATCHED_TICKS
-from estimator_testutil import JOINTS, chains, is_nan_tick, ros_domain, start_node, start_publisher, tick_sample  # noqa: F401
 
 pytestmark = pytest.mark.integration
 JOINTS_PARAM = "[joint2, joint3]"

@@ -18,9 +18,9 @@ from __future__ import annotations
 import re
 import struct
 import sys
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable
 
 import numpy as np
 
@@ -154,7 +154,7 @@ def read_bag(path: str | Path, topics: Iterable[str], optional: Iterable[str] = 
     for file in files:
         try:
             with open(file, "rb") as handle:
-                step = lambda position: report(done + position)  # noqa: E731
+                step = lambda position, done=done: report(done + position)  # noqa: E731
                 if not _read_indexed(handle, wanted, raw, seen, step):
                     handle.seek(0)
                     _read_stream(handle, wanted, raw, seen, step)
@@ -304,11 +304,11 @@ def _joint_states_each(topic: str, decode, data: list[bytes]) -> JointStateSerie
     names = tuple(messages[0].name)
     stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in messages])
     fields = {}
-    for field in FIELDS:
-        lengths = {len(getattr(m, field)) for m in messages}
+    for name in FIELDS:
+        lengths = {len(getattr(m, name)) for m in messages}
         if len(lengths) != 1:
-            raise AnalysisInputError(f"{topic}: {field} length changes between messages ({sorted(lengths)})")
-        fields[field] = np.array([list(getattr(m, field)) for m in messages], dtype=float).reshape(len(messages), -1)
+            raise AnalysisInputError(f"{topic}: {name} length changes between messages ({sorted(lengths)})")
+        fields[name] = np.array([list(getattr(m, name)) for m in messages], dtype=float).reshape(len(messages), -1)
     changed = next((m.name for m in messages if tuple(m.name) != names), None)
     if changed is not None:
         raise AnalysisInputError(f"{topic}: joint names change between messages ({list(names)} vs {list(changed)})")
@@ -338,13 +338,13 @@ def _joint_state_layout(data: bytes):
         pos += 4 + u32(pos)
     names_end = pos
     fields = {}
-    for field in FIELDS:
+    for name in FIELDS:
         pos = align(pos, 4)
         count = u32(pos)
         pos += 4
         if count:
             pos = align(pos, 8)
-        fields[field] = (pos, count)
+        fields[name] = (pos, count)
         pos += 8 * count
     if pos > len(data):
         return None

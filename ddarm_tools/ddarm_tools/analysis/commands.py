@@ -39,7 +39,7 @@ class Signal:
     field: str
 
     @classmethod
-    def parse(cls, text: str, joint: str) -> "Signal":
+    def parse(cls, text: str, joint: str) -> Signal:
         topic, sep, field = text.rpartition(":")
         if not sep or not topic or field not in bagio.FIELDS + ("data",):
             raise AnalysisInputError(f"signal {text!r} must be TOPIC:FIELD with FIELD one of "
@@ -355,7 +355,8 @@ def run_torque_ripple(ctx: Context, report: Report, arm, estimate: Signal, truth
     for n in orders:
         ax.axvline(n, color="red", ls="--", lw=0.8, alpha=0.5)
     ax.stem(result.orders_per_rev[shown], result.spectrum_pct[shown], markerfmt="C0.", basefmt=" ")
-    report.figure(fig, "ripple_spectrum", f"Error spectrum; dashed: pole ({motor.poles}) and slot ({motor.stator_slots}) orders")
+    report.figure(fig, "ripple_spectrum",
+                  f"Error spectrum; dashed: pole ({motor.poles}) and slot ({motor.stator_slots}) orders")
     return result
 
 
@@ -416,12 +417,14 @@ def run_stiffness(ctx: Context, report: Report, arm, positions: str, force_n, lo
     lsb = 2.0 * np.pi / arm.catalogue.sensors.resolver_counts_per_rev if positions == bagio.JOINT_STATES else None
     result = tp.servo_stiffness(arm, q[before], q[loaded], force_n, lsb)
     report.metrics.update(_metrics(result), arm=arm.name, positions=positions,
-                          windows_s={"unloaded": [load_start_s - window_s, load_start_s], "loaded": [end - window_s, end]})
+                          windows_s={"unloaded": [load_start_s - window_s, load_start_s],
+                                     "loaded": [end - window_s, end]})
     report.text(f"Tip force {vec(result.force_n)} N applied at {load_start_s:g} s; joint angles `{positions}` "
                 f"averaged over {window_s:g} s before it and at the end of the loaded interval, tip displacement from "
                 f"the FK of `{arm.name}`; stiffness = |F| / (displacement along F). Reach {result.reach_m:.3f} m "
                 "(the thesis does not state its reach, SOURCES §3B-12).")
-    rows = [["tip displacement", f"{vec(result.displacement_mm)} mm ({result.displacement_along_force_mm:.4g} mm along F)"],
+    rows = [["tip displacement",
+             f"{vec(result.displacement_mm)} mm ({result.displacement_along_force_mm:.4g} mm along F)"],
             ["stiffness along F", f"{result.stiffness_n_per_mm:.1f} N/mm"]]
     if result.resolution_mm is not None:
         rows.append(["one resolver count per joint", f"{result.resolution_mm:.4f} mm along F "
@@ -493,7 +496,8 @@ def run_temperatures(ctx: Context, report: Report, arm) -> dict[str, mo.Temperat
         raise AnalysisInputError(f"{bagio.DRIVE_STATUS} must be a JointState topic")
     joints = [j for j in arm.joint_names if j in series.names]
     if not joints:
-        raise AnalysisInputError(f"{bagio.DRIVE_STATUS} names none of {list(arm.joint_names)} (has {list(series.names)})")
+        raise AnalysisInputError(f"{bagio.DRIVE_STATUS} names none of {list(arm.joint_names)} "
+                                 f"(has {list(series.names)})")
     out = {}
     fig, ax = new_figure("Winding temperatures", "time (s)", "winding temperature (°C)")
     for j in joints:
@@ -607,7 +611,8 @@ def _ripple_options(p):
                    help="drop this much of the start (s), e.g. the servo taking up the load")
 
 
-@analysis("torque-ripple", "Torque-estimator ripple (fig. 7-8)", "estimator error vs rotor angle, spectrum, ± % of mean",
+@analysis("torque-ripple", "Torque-estimator ripple (fig. 7-8)",
+          "estimator error vs rotor angle, spectrum, ± % of mean",
           arm=True, arguments=_ripple_options)
 def _torque_ripple(ctx, report, arm, args, sig):
     run_torque_ripple(ctx, report, arm, sig(args.estimate), sig(args.truth), sig(args.angle), args.bins_per_rev,

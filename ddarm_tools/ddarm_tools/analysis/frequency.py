@@ -84,7 +84,8 @@ def estimate_frf(u, y, sample_rate_hz: float, segment_s: float | None = None, sm
     else:
         nperseg = int(round(segment_s * sample_rate_hz))
         if not 16 <= nperseg <= u.size:
-            raise AnalysisInputError(f"segment of {nperseg} samples does not fit a record of {u.size} (need 16..{u.size})")
+            raise AnalysisInputError(f"segment of {nperseg} samples does not fit a record of {u.size} "
+                                     f"(need 16..{u.size})")
         kwargs = dict(fs=sample_rate_hz, nperseg=nperseg, noverlap=nperseg // 2, window="hann", detrend="constant")
         f, puu = signal.welch(u, **kwargs)
         _, puy = signal.csd(u, y, **kwargs)

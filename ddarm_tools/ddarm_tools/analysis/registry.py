@@ -6,8 +6,9 @@ is one decorated function (model: dm_control's ``@SUITE.add``).
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 Arguments = Callable[[argparse.ArgumentParser], None]
 Runner = Callable[..., Any]

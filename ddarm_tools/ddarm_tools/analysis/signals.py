@@ -34,7 +34,8 @@ def sample_rate_hz(time_s: np.ndarray, name: str = "time") -> float:
     """The sampling rate of increasing, uniformly spaced stamps."""
     dt = np.diff(finite_signal(time_s, name, min_samples=3))
     if np.any(dt <= 0.0):
-        raise AnalysisInputError(f"{name}: stamps must increase (found {int(np.count_nonzero(dt <= 0))} non-increasing)")
+        raise AnalysisInputError(f"{name}: stamps must increase "
+                                 f"(found {int(np.count_nonzero(dt <= 0))} non-increasing)")
     mean = float(np.mean(dt))
     if np.ptp(dt) > UNIFORM_SAMPLING_TOLERANCE * mean:
         raise AnalysisInputError(f"{name}: sampling is not uniform (intervals {dt.min():.6g}-{dt.max():.6g} s)")

@@ -78,7 +78,8 @@ def joint_states(topic: str, names, time_s, position=None, velocity=None, effort
     """A JointStateSeries; an omitted field is left empty in every message."""
     empty = np.zeros((time_s.size, 0))
     as2d = lambda a: empty if a is None else np.asarray(a, float).reshape(time_s.size, -1)  # noqa: E731
-    return JointStateSeries(topic, tuple(names), np.asarray(time_s, float), as2d(position), as2d(velocity), as2d(effort))
+    return JointStateSeries(topic, tuple(names), np.asarray(time_s, float),
+                            as2d(position), as2d(velocity), as2d(effort))
 
 
 @dataclass(frozen=True)
@@ -170,7 +171,8 @@ def write_demo_bag(path: str | Path, duration_s: float = 10.0, rate_hz: float = 
     amplitude = truth[:, 1] / motor.kt_nm_per_a
     phase_currents = amplitude[:, None] * np.sin(theta_e)
 
-    temperature = np.array(p.temperature_start_c) + np.outer(1.0 - np.exp(-t / p.temperature_tau_s), p.temperature_rise_k)
+    temperature = np.array(p.temperature_start_c) + np.outer(1.0 - np.exp(-t / p.temperature_tau_s),
+                                                             p.temperature_rise_k)
     series = [
         joint_states(bagio.JOINT_STATES, JOINTS, t, position, velocity),
         joint_states(bagio.TRUE_JOINT_STATES, JOINTS, t, true_q, np.zeros((n, 3)), truth),

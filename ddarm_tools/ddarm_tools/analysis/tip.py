@@ -75,7 +75,8 @@ def tip_profile(model, time_s, q, smooth_s: float = 0.02) -> TipProfile:
     accel = np.linalg.norm(acceleration, axis=1)
     half = window // 2
     if time_s.size <= 2 * half:
-        raise AnalysisInputError(f"the record ({time_s.size} samples) is not longer than the smoothing window ({window})")
+        raise AnalysisInputError(f"the record ({time_s.size} samples) is not longer than "
+                                 f"the smoothing window ({window})")
     kv, ka = half + int(np.argmax(speed[half:-half])), half + int(np.argmax(accel[half:-half]))
     # a·v/|v|, taken only where the tip moves (at rest the direction of v is noise)
     moving = speed > 0.05 * speed.max() if speed.max() > 0 else np.zeros_like(speed, dtype=bool)

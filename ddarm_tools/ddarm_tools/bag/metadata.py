@@ -56,7 +56,7 @@ class QosProfileRecord:
         }
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> "QosProfileRecord":
+    def from_dict(cls, d: dict[str, Any]) -> QosProfileRecord:
         dur = lambda key: QosDuration(int(d[key]["sec"]), int(d[key]["nsec"]))  # noqa: E731
         return cls(str(d["history"]), int(d["depth"]), str(d["reliability"]), str(d["durability"]),
                    dur("deadline"), dur("lifespan"), str(d["liveliness"]), dur("liveliness_lease_duration"),

@@ -42,7 +42,7 @@ def _share_roots() -> list[Path]:
     return [Path(p) / "share" for p in prefixes]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def msg_file_text(package: str, type_: str) -> str:
     """Contents of ``share/<package>/msg/<type_>.msg`` from the first prefix that has it."""
     for root in _share_roots():
@@ -67,7 +67,7 @@ def field_dependencies(text: str, package: str) -> list[str]:
     return sorted(deps)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def ros2msg_definition(type_name: str) -> str:
     """The complete ros2msg definition of ``type_name`` (e.g. ``sensor_msgs/msg/JointState``)."""
     seen: set[tuple[str, str]] = set()

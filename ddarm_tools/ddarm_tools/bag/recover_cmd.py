@@ -8,7 +8,7 @@ from .recover import recover_bag
 from .writer import COMPRESSIONS, WriterOptions
 
 
-def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the subcommand on the ``ddarm_tools`` dispatcher."""
     p = sub.add_parser("recover", help="recover a bag whose recorder was killed (no summary/metadata.yaml)",
                        description=run.__doc__)

@@ -34,8 +34,9 @@ from ddarm_torque_estimator.calibration import (
     fit_calibration,
     loaded_mask,
 )
-from .run import RecordingError, RunConfig, calibration_data, joint_models, read_bag
 from ddarm_torque_estimator.estimator import CalibrationError, TorqueEstimator, save_calibrations
+
+from .run import RecordingError, RunConfig, calibration_data, joint_models, read_bag
 
 FIG77_JOINT = "joint2"
 """The thesis rows of fig. 7-7 come from the 25 cm motor with App. B's 9 pole pairs."""

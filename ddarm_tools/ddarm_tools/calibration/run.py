@@ -31,9 +31,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from ddarm_description.motors import MotorSpec, SensorSpec
 
 from ddarm_description import topics as T
+from ddarm_description.motors import MotorSpec, SensorSpec
 
 if TYPE_CHECKING:   # the simulator (PyBullet) is imported only by the functions that run it
     from ddarm_sim.simulation import SimConfig
@@ -48,14 +48,6 @@ POSITION_MARGIN_RAD = math.radians(5.0)
 NEW_POSITION_RAD = 1.0e-3
 """A resolver jump larger than this starts a new fixture position (10 resolver counts; the grid
 spacing is at least 4x larger, a locked joint creeps by far less)."""
-
-
-def phase_currents_topic(joint: str) -> str:
-    return T.PHASE_CURRENTS.name_for(joint)
-
-
-def command_topic(joint: str) -> str:
-    return T.CURRENT_COMMAND_STAMPED.name_for(joint)
 
 
 @dataclass(frozen=True)
@@ -79,7 +71,8 @@ class RunConfig:
     """The simulated arm (default: ``SimConfig()``)."""
 
     def validate(self) -> None:
-        if self.positions < 8 or self.levels < 1 or self.settle_ticks < 1 or self.record_ticks < 1 or self.zero_ticks < 1:
+        if (self.positions < 8 or self.levels < 1 or self.settle_ticks < 1 or self.record_ticks < 1
+                or self.zero_ticks < 1):
             raise ValueError(f"need positions >= 8 and levels, settle, record, zero ticks >= 1; got {self}")
         if not 0.0 < self.max_current_fraction <= 1.0:
             raise ValueError(f"max_current_fraction must be in (0, 1], got {self.max_current_fraction}")
@@ -196,8 +189,9 @@ def _joint_state(stamp_ns: int, names, position=(), velocity=(), effort=()):
 def write_bag(recording: Recording, bag_dir: str | Path) -> dict[str, int]:
     """Write the recording as a rosbag2 MCAP bag (``ddarm_tools.bag.BagWriter``); returns the
     message count per topic. Log time = stamp (the run has no wall clock worth keeping)."""
-    from ddarm_tools.bag import BagWriter, QosProfileRecord, TopicSpec
     from rclpy.serialization import serialize_message
+
+    from ddarm_tools.bag import BagWriter, QosProfileRecord, TopicSpec
 
     r = recording
     qos = (QosProfileRecord(),)   # reliable, volatile, keep-last 100: the contract's default
@@ -205,7 +199,7 @@ def write_bag(recording: Recording, bag_dir: str | Path) -> dict[str, int]:
     try:
         channels = {t: writer.add_topic(TopicSpec(t, JOINT_STATE_TYPE, qos))
                     for t in [JOINT_STATES, TRUE_JOINT_STATES]
-                    + [phase_currents_topic(j) for j in r.joint_names] + [command_topic(j) for j in r.joint_names]}
+                    + T.PHASE_CURRENTS.names(r.joint_names) + T.CURRENT_COMMAND_STAMPED.names(r.joint_names)}
         names = r.joint_names
         for i, stamp in enumerate(r.stamp_ns.tolist()):
             out = [(JOINT_STATES, _joint_state(stamp, names, r.position_rad[i], r.velocity_rad_s[i])),
@@ -213,9 +207,10 @@ def write_bag(recording: Recording, bag_dir: str | Path) -> dict[str, int]:
                                                     r.motor_torque_nm[i]))]
             for j, joint in enumerate(names):
                 # effort: measured amperes, position: raw ADC counts (docs/INTERFACES.md)
-                out.append((phase_currents_topic(joint),
+                out.append((T.PHASE_CURRENTS.name_for(joint),
                             _joint_state(stamp, PHASE_NAMES, r.adc_counts[i, j], (), r.phase_currents_a[i, j])))
-                out.append((command_topic(joint), _joint_state(stamp, [joint], (), (), [r.request_a[i, j]])))
+                out.append((T.CURRENT_COMMAND_STAMPED.name_for(joint),
+                            _joint_state(stamp, [joint], (), (), [r.request_a[i, j]])))
             for topic, msg in out:
                 writer.write(channels[topic], serialize_message(msg), stamp)
     finally:
@@ -240,8 +235,8 @@ def read_bag(bag: str | Path, joints: tuple[str, ...] | None = None) -> Recordin
         missing = [j for j in joints if j not in names]
         if missing:
             raise RecordingError(f"{bag}: {JOINT_STATES} has no joint {missing} (names: {list(names)})")
-        topics = [JOINT_STATES, TRUE_JOINT_STATES] + [phase_currents_topic(j) for j in joints] \
-            + [command_topic(j) for j in joints]
+        topics = [JOINT_STATES, TRUE_JOINT_STATES] + [T.PHASE_CURRENTS.name_for(j) for j in joints] \
+            + [T.CURRENT_COMMAND_STAMPED.name_for(j) for j in joints]
         series = read_series(bag, topics)
     except AnalysisInputError as exc:
         raise RecordingError(str(exc)) from None
@@ -280,12 +275,12 @@ def read_bag(bag: str | Path, joints: tuple[str, ...] | None = None) -> Recordin
         joint_names=joints, tick_ns=int(np.median(tick)) if len(tick) else 0, stamp_ns=common,
         position_rad=np.stack([column(JOINT_STATES, "position", j) for j in joints], axis=1),
         velocity_rad_s=np.stack([column(JOINT_STATES, "velocity", j) for j in joints], axis=1),
-        adc_counts=per_joint(phase_currents_topic, "position", 3),
-        phase_currents_a=per_joint(phase_currents_topic, "effort", 3),
+        adc_counts=per_joint(T.PHASE_CURRENTS.name_for, "position", 3),
+        phase_currents_a=per_joint(T.PHASE_CURRENTS.name_for, "effort", 3),
         true_position_rad=np.stack([column(TRUE_JOINT_STATES, "position", j) for j in joints], axis=1),
         true_velocity_rad_s=np.stack([column(TRUE_JOINT_STATES, "velocity", j) for j in joints], axis=1),
         motor_torque_nm=np.stack([column(TRUE_JOINT_STATES, "effort", j) for j in joints], axis=1),
-        request_a=per_joint(command_topic, "effort", 1)[:, :, 0],
+        request_a=per_joint(T.CURRENT_COMMAND_STAMPED.name_for, "effort", 1)[:, :, 0],
         notes={"dropped_ticks": int(len(stamps[JOINT_STATES]) - len(common))})
 
 

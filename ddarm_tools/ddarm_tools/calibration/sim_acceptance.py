@@ -26,8 +26,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ddarm_torque_estimator.calibration import CalibrationData, direction_sensitivities_v_per_nm, variation_pct_of_mean
-from .run import RunConfig, joint_models, position_grid, position_seed, run, segment
 from ddarm_torque_estimator.estimator import Calibration, TorqueEstimator, load_calibrations
+
+from .run import RunConfig, joint_models, position_grid, position_seed, run, segment
 
 if TYPE_CHECKING:
     from ddarm_sim.simulation import SimConfig
@@ -80,7 +81,8 @@ class Fig78Direction:
                 f"max|err| vs truth {self.corrected_error_pct:.2f} %; truth ±{self.truth_pct:.3f} %")
 
 
-def fig78_sweep(calibrations: dict[str, Calibration], config: SweepConfig = SweepConfig()) -> dict[str, tuple[Fig78Direction, ...]]:
+def fig78_sweep(calibrations: dict[str, Calibration],
+                config: SweepConfig = SweepConfig()) -> dict[str, tuple[Fig78Direction, ...]]:
     """The fig. 7-8 experiment on every joint that has a calibration."""
     from ddarm_sim.simulation import SimConfig, Simulation
 
@@ -166,9 +168,8 @@ def asymmetry_variants(cal: Calibration) -> dict[str, tuple[Calibration, bool]]:
 def fig77_asymmetry(calibration: Calibration, joint: str, *, seed: int = 2, positions: int = 40, levels: int = 10,
                     sim: SimConfig | None = None) -> list[AsymmetryRow]:
     """Direction sensitivities at ``positions`` rotor angles 1 electrical period / positions apart."""
-    from ddarm_sim.simulation import SimConfig
-
     from ddarm_description import load_arm
+    from ddarm_sim.simulation import SimConfig
 
     base = sim if sim is not None else SimConfig()
     arm = load_arm(base.arm)

@@ -6,8 +6,15 @@ mass redistribution), ``accel_sets`` (start-up/in-motion/local sets, isotropic a
 accelerations, Case-1 sizing), ``sizing`` (fig. 7 loop), ``replay`` (KD §6 from a bag),
 ``seeds`` and ``reproduce`` (seed-vs-ours table), ``analyses``/``cli`` (reports).
 """
-from .accel_sets import (AccelerationSet, acceleration_matrix, inmotion_set, local_set, minimum_torques,
-                         startup_set, velocity_term)
+from .accel_sets import (
+                         AccelerationSet,
+                         acceleration_matrix,
+                         inmotion_set,
+                         local_set,
+                         minimum_torques,
+                         startup_set,
+                         velocity_term,
+)
 from .errors import DesignInputError, SingularConfigurationError
 from .power import crossover_elbow_angle, dissipation_matrix, force_ellipse, mean_dissipation_ratio
 from .sizing import ActuatorMassModel, size_actuators

@@ -243,7 +243,8 @@ def run_accel_sets(models: dict, report: Report, configurations, qd, tau_max, ra
                     + [fmt(results[m][ci]["start-up"].isotropic) for m in models])
     q0 = configurations[0]
     for cond in ("in-motion", "local"):
-        rows.append([cond + (f", qd = {vec(qd)} rad/s" if cond == "in-motion" else f", |qd_i| <= {vec(rate_max)} rad/s"),
+        rows.append([cond + (f", qd = {vec(qd)} rad/s" if cond == "in-motion"
+                             else f", |qd_i| <= {vec(rate_max)} rad/s"),
                      np.round(np.degrees(q0), 1).tolist()]
                     + [fmt(results[m][0][cond].isotropic) + ("" if results[m][0][cond].isotropic is not None else
                        f" (margin {results[m][0][cond].isotropic_margin:.3g})") for m in models])
@@ -263,7 +264,8 @@ def run_accel_sets(models: dict, report: Report, configurations, qd, tau_max, ra
             report.text(f"Note on {name}: KD's Table 2 type-3 values do not follow from their printed Appendix D "
                         f"(used above). With D11 + {KD_TYPE3_MISSING_D11} kg m² (SOURCES §3A) this gives start-up "
                         + ", ".join(fmt(a["start-up"].isotropic) for a in alt)
-                        + f", in-motion {fmt(alt[0]['in-motion'].isotropic)}, local {fmt(alt[0]['local'].isotropic)} m/s².")
+                        + f", in-motion {fmt(alt[0]['in-motion'].isotropic)}, "
+                          f"local {fmt(alt[0]['local'].isotropic)} m/s².")
     for name, model in models.items():
         sets = results[name][0]
         fig, ax = new_figure(f"{name}: acceleration sets at q = {np.round(np.degrees(q0), 1).tolist()}°",
@@ -345,7 +347,8 @@ def run_replay(arm, report: Report, bags, torques, windows: int = 1) -> dict:
                         "norm_error": run.norm_error, "vector_error": run.vector_error,
                         "first_windows_m_s2": run.tip_accel[:5]})
         rows.append([i + 1, np.round(run.torque_nm, 4).tolist(), np.round(run.measured, 3).tolist(),
-                     np.round(run.computed, 3).tolist(), f"{100 * run.norm_error:.1f}", f"{100 * run.vector_error:.1f}"])
+                     np.round(run.computed, 3).tolist(), f"{100 * run.norm_error:.1f}",
+                     f"{100 * run.vector_error:.1f}"])
         ax_s.plot(*run.measured, "o", color=f"C{i}", label=f"measured run {i + 1}")
     tau_box = np.max(np.abs([r.torque_nm for r in runs]), axis=0)
     computed = acc.startup_set(arm, runs[0].q0, tau_box)

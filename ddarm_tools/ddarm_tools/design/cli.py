@@ -37,7 +37,8 @@ def _parser() -> argparse.ArgumentParser:
     def command(name, help_text, default_arm=None, out="design"):
         p = sub.add_parser(name, help=help_text)
         if default_arm is not None:
-            p.add_argument("--arm", default=default_arm, help=f"parameter-set name or YAML path (default {default_arm})")
+            p.add_argument("--arm", default=default_arm,
+                           help=f"parameter-set name or YAML path (default {default_arm})")
         p.add_argument("--out", type=Path, default=Path("runs") / out, help="output directory")
         return p
 
@@ -53,7 +54,8 @@ def _parser() -> argparse.ArgumentParser:
 
     p = command("accel-sets", "KD start-up/in-motion/local sets and the type-selection table", out="design/accel_sets")
     p.add_argument("--arm", action="append", help="repeatable (default kd_type1, kd_type2, kd_type3)")
-    p.add_argument("--q-deg", type=_pair, action="append", help="configuration (deg), repeatable (default 0,45 and 0,90)")
+    p.add_argument("--q-deg", type=_pair, action="append",
+                   help="configuration (deg), repeatable (default 0,45 and 0,90)")
     p.add_argument("--qd", type=_pair, default=(5.0, -5.0), help="in-motion joint rates (rad/s)")
     p.add_argument("--torque", type=_pair, default=(30.0, 30.0), help="torque limits (Nm)")
     p.add_argument("--rate", type=_pair, default=(5.0, 5.0), help="joint-rate limits of the local set (rad/s)")
@@ -73,7 +75,8 @@ def _parser() -> argparse.ArgumentParser:
     p = command("replay", "KD §6 replay: (2.37) accelerations and vertices from bags", "kd_lab_arm_2_32",
                 "design/replay")
     p.add_argument("--bag", type=Path, action="append", required=True, help="MCAP bag, one per torque pair")
-    p.add_argument("--torque", type=_pair, action="append", help="applied torque pair per bag (Nm); default: recorded effort")
+    p.add_argument("--torque", type=_pair, action="append",
+                   help="applied torque pair per bag (Nm); default: recorded effort")
     p.add_argument("--windows", type=int, default=1, help="(2.37) windows averaged per vertex")
 
     command("reproduce", "seed-vs-ours table (design.csv, design.md)", out="reproduction")

@@ -92,7 +92,8 @@ def _yt_values() -> dict:
     ours = {"yt.lambda.parallel": (drives.lambda_m(np.radians(90.0))[0], "")}
     for angle in YT_ELBOW_DEG:
         ours[f"yt.lambda.serial{angle:.0f}"] = (drives.lambda_m(np.radians(angle))[1], "")
-    ours["yt.crossover"] = (np.degrees(drives.crossover()), "Joint range starts at 35°, 0.66° below it (SOURCES §3B-3).")
+    ours["yt.crossover"] = (np.degrees(drives.crossover()),
+                            "Joint range starts at 35°, 0.66° below it (SOURCES §3B-3).")
     force, where = drives.weakest_force(YT_POWER_W, 0)
     ours["yt.fmax.1kw"] = (force, f"Reached at elbow {np.degrees(where):.2f}° (input links orthogonal).")
     return ours

@@ -6,8 +6,8 @@ import re
 import sys
 from pathlib import Path
 
-from .definition import ExperimentError, list_experiments, load_experiment
 from . import reproduce
+from .definition import ExperimentError, list_experiments, load_experiment
 from .progress import ProgressReport
 from .runner import run_experiment
 

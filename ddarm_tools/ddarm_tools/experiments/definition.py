@@ -59,7 +59,7 @@ class _Parser(argparse.ArgumentParser):
         raise _ArgumentError(message)
 
 
-def _check_analysis(path: Path, where: str, analysis: "Analysis") -> None:
+def _check_analysis(path: Path, where: str, analysis: Analysis) -> None:
     """A ddarm-analyze analysis is registered and accepts its arguments (another package's tool is
     checked when it runs)."""
     if analysis.package:

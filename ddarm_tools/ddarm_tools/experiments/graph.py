@@ -49,7 +49,8 @@ class Graph:
     env: dict[str, str]
     nodes: list[NodeProcess] = field(default_factory=list)
 
-    def add(self, name: str, package: str, exe: str, params: dict[str, Any], namespace: str | None = None) -> NodeProcess:
+    def add(self, name: str, package: str, exe: str, params: dict[str, Any],
+            namespace: str | None = None) -> NodeProcess:
         params_dir = self.run_dir / "params"
         params_dir.mkdir(parents=True, exist_ok=True)
         params_file = params_dir / f"{name}.yaml"

@@ -98,12 +98,13 @@ def latest_rows(out_root: Path, names: list[str]) -> tuple[dict[str, float], lis
         if not data.get("short") and data.get("experiment") in names:
             newest[data["experiment"]] = path        # sorted by time stamp: the last one wins
     rows: dict[str, float] = {}
-    for name, path in sorted(newest.items()):
+    for _, path in sorted(newest.items()):
         rows.update(json.loads(path.read_text())["rows"])
     return rows, [n for n in names if n not in newest]
 
 
-def run_all(names: list[str], out: Path, short: bool, report: ProgressReport) -> tuple[dict[str, float], dict[str, str]]:
+def run_all(names: list[str], out: Path, short: bool,
+            report: ProgressReport) -> tuple[dict[str, float], dict[str, str]]:
     """Run every named experiment, going on when one fails. Returns the rows measured and, for each
     row of a failed experiment, the reason."""
     experiments = [load_experiment(name) for name in names]        # a bad definition stops at once

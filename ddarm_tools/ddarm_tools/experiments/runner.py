@@ -10,10 +10,10 @@ import os
 import re
 import subprocess
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
-from typing import Callable
 
 from ddarm_description import topics as T
 from ddarm_tools.analysis import cli as analysis_cli
@@ -78,7 +78,7 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
                    env: dict[str, str] | None = None, timeout_factor: float = 30.0,
                    progress: Progress | None = None) -> RunResult:
     """Run ``experiment`` (its short form for CI when ``short``) and analyse its bag."""
-    stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
+    stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
     run_dir = out_root / f"{experiment.name}{'-short' if short else ''}-{stamp}"
     run_dir.mkdir(parents=True, exist_ok=False)
     env = dict(env or os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
@@ -89,7 +89,8 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     recorder = graph.add("recorder", "ddarm_tools", "recorder_node",
                          {"output_dir": str(run_dir), "bag_name": "bag", "qos_depth": 1000})
     servos = [graph.add(f"servo_{joint}", "ddarm_control", "servo_node",
-                        {"use_sim_time": True, "arm": arm, "joint": joint, **params}, namespace=f"{T.NAMESPACE}/{joint}")
+                        {"use_sim_time": True, "arm": arm, "joint": joint, **params},
+                        namespace=f"{T.NAMESPACE}/{joint}")
               for joint, params in experiment.servos.items()]
     others = []
     if experiment.commander is not None:
