@@ -5,8 +5,20 @@ PyBullet this module relies on (ENVIRONMENT.md, and checked in the tests):
 - default velocity motors hold every joint until disabled (maxForce 0);
 - multibody links get a default linear/angular damping of 0.04, which is not in the arm model;
 - constraint pivots are given in the link's *centre-of-mass* frame, not the URDF link frame;
-- the loop closure holds to ~1e-3 mm with >= 20 solver iterations only if the constraint's
-  maxForce exceeds the loop's peak force;
+- the loop closure holds (5e-4 mm at worst over the 60 s aggressive test; 0.06 mm with
+  PyBullet's solver defaults) only if the constraint's maxForce exceeds the loop's peak force;
+- the constraint solver (projected Gauss-Seidel) stops as soon as its squared residual falls
+  below ``solverResidualThreshold``, 1e-7 by default, an absolute figure: at 0.2 ms steps the
+  impulses are so small that it stops after a sweep or two, and the per-step accelerations came
+  out several rad/s² wrong (alternating about the right mean), the fixture's reading up to 1 Nm;
+- the pin's rows converge slowly near the ends of the elbow's range, where the parallelogram
+  flattens: inner sweeps over the joint rows (``numNonContactInnerIterations``) buy far more there
+  than outer ones (MechanismConfig);
+- the solver keeps no warm start across steps or resets: the first step after a reset does not
+  depend on what ran before;
+- PyBullet's transform helpers (multiplyTransforms, invertTransform) return float32: loop pivots
+  computed with them left the pin ~1e-8 m open at every reset, and the constraint's error
+  correction closing it within ~20 steps made up to 1.5 rad/s² of spurious acceleration;
 - fixed links folded into their carriers halve the step cost; the URDF generator does the merge
   (``merge_fixed``) because PyBullet's own URDF_MERGE_FIXED_LINKS drops the parallel-axis terms
   (the base inertia came out half the model's);
@@ -28,11 +40,38 @@ from ddarm_description import ArmModel
 from ddarm_description.urdf import UrdfModel, generate_urdf
 
 
+def _rotation(quaternion) -> np.ndarray:
+    """Rotation matrix of a unit quaternion (x, y, z, w), in double precision: PyBullet's own
+    transform helpers (multiplyTransforms, invertTransform) round their results to float32."""
+    x, y, z, w = (float(v) for v in quaternion)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
 @dataclass(frozen=True)
 class MechanismConfig:
     """Physics settings. Times in s, forces in N."""
     physics_dt_s: float = 0.0002
-    solver_iterations: int = 20
+    solver_iterations: int = 10
+    """PyBullet's numSolverIterations: outer sweeps of the constraint solver over every row."""
+    constraint_inner_iterations: int = 5
+    """PyBullet's numNonContactInnerIterations: sweeps over the joint rows (loop pin, fixture,
+    motors, backstop limits) within each outer sweep. 10 × 5 keeps every step's accelerations
+    within 0.02 rad/s² of the arm model over the whole workspace (that at the elbow range's very
+    ends; ~1e-4 rad/s² away from them), and a locked fixture's reading within 0.003 Nm from the
+    first tick (0.02 Nm at the ends). Running every sweep, 20 × 1 left up to 4 rad/s² near the
+    ends, 100 × 1 0.01 rad/s² but at 26 µs a step against 15, 10 × 4 0.08 rad/s²
+    (bench/solver_settings.py)."""
+    solver_residual_threshold: float = 1.0e-16
+    """PyBullet's solverResidualThreshold: the solver stops once an outer sweep's squared impulse
+    change, summed over the rows, falls below it. An absolute figure, so it bounds the
+    acceleration error absolutely, about √threshold / (inertia · dt): 1e-16 leaves ~1e-4 rad/s²
+    at 0.2 ms (measured; 1e-12 0.03), while letting well-conditioned configurations stop after a
+    few sweeps: +1 µs per step over PyBullet's defaults, where 0 (every sweep, always) costs
+    +5 µs for the same worst case. PyBullet's default, 1e-7, stopped after a sweep or two:
+    errors of several rad/s². The worst case at the elbow range's ends, set by the sweeps, is the
+    same at 0.02-1 ms steps."""
     loop_max_force_n: float = 1.0e6
     """Above the loop's peak force in any motion (an end-stop impact at full speed loads the pin
     with ~1e5 N); a lower cap lets the loop open."""
@@ -50,6 +89,10 @@ class MechanismConfig:
             raise ValueError(f"physics_dt_s must be in [1e-6, 0.01] s, got {self.physics_dt_s}")
         if self.solver_iterations < 10:
             raise ValueError(f"solver_iterations must be >= 10 (the loop opens below), got {self.solver_iterations}")
+        if self.constraint_inner_iterations < 1:
+            raise ValueError(f"constraint_inner_iterations must be >= 1, got {self.constraint_inner_iterations}")
+        if not (math.isfinite(self.solver_residual_threshold) and self.solver_residual_threshold >= 0.0):
+            raise ValueError(f"solver_residual_threshold must be finite and >= 0, got {self.solver_residual_threshold}")
         for name in ("loop_max_force_n", "fixture_max_torque_nm", "stop_stiffness_nm_per_rad",
                      "stop_damping_nm_s_per_rad", "backstop_margin_rad"):
             value = getattr(self, name)
@@ -75,8 +118,11 @@ class Mechanism:
     def _load(self) -> None:
         c = self.client
         pybullet.setGravity(0.0, 0.0, -self.arm.gravity, physicsClientId=c)
+        # engine-wide settings: they last for the client's life, resets included
         pybullet.setPhysicsEngineParameter(fixedTimeStep=self.config.physics_dt_s,
                                            numSolverIterations=self.config.solver_iterations,
+                                           numNonContactInnerIterations=self.config.constraint_inner_iterations,
+                                           solverResidualThreshold=self.config.solver_residual_threshold,
                                            numSubSteps=0, physicsClientId=c)
         with tempfile.TemporaryDirectory() as tmp:
             path = self.urdf.write(Path(tmp) / f"{self.arm.name}.urdf")
@@ -122,9 +168,7 @@ class Mechanism:
     def _in_com_frame(self, link: int, xyz) -> list[float]:
         """A point given in the URDF link frame, expressed in PyBullet's COM frame of that link."""
         info = pybullet.getDynamicsInfo(self.body, link, physicsClientId=self.client)
-        inv_pos, inv_orn = pybullet.invertTransform(info[3], info[4])
-        point, _ = pybullet.multiplyTransforms(inv_pos, inv_orn, list(xyz), [0, 0, 0, 1])
-        return list(point)
+        return (_rotation(info[4]).T @ (np.asarray(xyz, float) - np.asarray(info[3], float))).tolist()
 
     # ------------------------------------------------------------------ state
     def reset(self, q, qd=None) -> None:

@@ -33,7 +33,6 @@ class SimConfig:
     phase_sequence: str = "reversed"
     commutation_offsets_rad: tuple[float, ...] | None = None
     thermal_period_ticks: int = 10
-    solver_iterations: int = 20
     gui: bool = False
 
     @property
@@ -93,8 +92,8 @@ class Simulation:
             raise ValueError(f"{self.arm.name}: the simulator needs a catalogue motor on every joint; "
                              f"none on {', '.join(missing)}")
         self._motors = [self.arm.catalogue.motor(j.motor) for j in self.arm.params.joints]
+        # the solver settings are MechanismConfig's own (one owner)
         self.mechanism = Mechanism(self.arm, MechanismConfig(physics_dt_s=self.config.physics_dt_s,
-                                                             solver_iterations=self.config.solver_iterations,
                                                              gui=self.config.gui))
         self._external_torque = np.zeros(n)
         self._tip_force: np.ndarray | None = None

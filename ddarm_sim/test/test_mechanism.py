@@ -39,6 +39,108 @@ def test_acceleration_from_rest_matches_model(arm, mechanism, q_deg, joint, torq
     assert np.max(np.abs(measured - expected)) <= 0.02 * np.max(np.abs(expected))
 
 
+# Per-step checks. Each physics step's acceleration, Δq̇/dt, against the model's at the state the
+# step started from, q̈ = G(q)⁻¹(τ − τ_g(q) − c(q, q̇)): PyBullet's semi-implicit Euler integrates
+# exactly that acceleration into q̇ (then q̇ into q), so they agree to the solver's convergence.
+# Tolerance 0.05 rad/s²: 1 % of joint 3's gravity-level acceleration (4-5 rad/s² here) or, through
+# its 0.76 kg m², 0.04 Nm, what a per-step torque check at gravity-level loads has to resolve. The
+# solver settings give 0.02 rad/s² at worst over the workspace (at the elbow range's very ends,
+# ~1e-4 away from them); PyBullet's defaults were up to 11 rad/s² off in these tests.
+STEP_TOL_RAD_S2 = 0.05
+# the elbow range's ends (relative angle -147° and -33° of [-150°, -30°]): the pin's rows converge
+# slowest there
+ENDS_DEG = [(0, 120, -27), (0, 40, 7)]
+
+
+def _step_errors(arm, mechanism, q0, torque, steps, qd0=None):
+    """Per-step (measured − model) acceleration (rad/s², steps × joints) from reset(q0, qd0) with
+    torques ``torque(k)`` (Nm); asserts that no end stop took part (the model has none)."""
+    mechanism.reset(q0, qd0)
+    dt = mechanism.config.physics_dt_s
+    q, qd = mechanism.state()
+    errors = []
+    for k in range(steps):
+        tau = np.asarray(torque(k), float)
+        assert not any(mechanism.stop_torques(q, qd)) and mechanism.elbow_stop_torque(q, qd) == 0.0
+        q1, qd1 = (np.asarray(v) for v in mechanism.step(tau))
+        errors.append((qd1 - qd) / dt - arm.forward_dynamics(q, qd, tau))
+        q, qd = q1, qd1
+    return np.array(errors)
+
+
+@pytest.mark.parametrize("q_deg", CONFIGS_DEG + ENDS_DEG)
+@pytest.mark.parametrize("qd0", [(0.0, 0.0, 0.0), (1.5, -2.0, -1.5)])
+def test_every_step_matches_model_at_gravity_level_loads(arm, mechanism, q_deg, qd0):
+    """200 steps (40 ms) at gravity-level torques (half the gravity torque plus ±3 Nm, 10 ms
+    period), from rest and moving (velocity terms then count): every step's acceleration, not the
+    mean, within STEP_TOL_RAD_S2 of the model. PyBullet's default residual threshold let joint 3
+    alternate between about −9.9 and +1.2 rad/s² where the model says −4.4."""
+    q0 = np.radians(q_deg)
+    base = 0.5 * arm.gravity_torque(q0)
+    swing = np.array([3.0, -3.0, 2.0])
+    errors = _step_errors(arm, mechanism, q0, lambda k: base + swing * np.sin(2 * np.pi * k / 50), 200,
+                          np.asarray(qd0))
+    worst = np.abs(errors).max(axis=0)
+    assert worst.max() <= STEP_TOL_RAD_S2, f"worst per-step error per joint {worst.round(4)} rad/s²"
+
+
+@pytest.mark.parametrize("q_deg", CONFIGS_DEG + ENDS_DEG)
+def test_first_step_after_a_reset_matches_model_at_zero_torque(arm, mechanism, q_deg):
+    """The first step after a reset, at zero torque (gravity only), after a hard-driven history:
+    within STEP_TOL_RAD_S2 of the model (the old settings were 4-11 rad/s² off on joint 3, 90-225 %
+    of the model's value: the early-stopping solver and the float32 loop pivots, each enough to
+    fail), and the same to the bit as a fresh client's first step: no warm start or other solver
+    state carries across a reset."""
+    q0 = np.radians(q_deg)
+    mechanism.reset(np.radians([10, 80, -30]))
+    for _ in range(30):
+        mechanism.step([150.0, -80.0, 60.0])
+    error = _step_errors(arm, mechanism, q0, lambda k: np.zeros(3), 1)[0]
+    assert np.abs(error).max() <= STEP_TOL_RAD_S2, f"first-step error {error.round(4)} rad/s²"
+    with Mechanism(arm) as fresh:
+        fresh.reset(q0)
+        _, qd_fresh = fresh.step(np.zeros(3))
+    mechanism.reset(q0)
+    _, qd = mechanism.step(np.zeros(3))
+    assert qd == qd_fresh
+
+
+@pytest.mark.parametrize("q_deg", CONFIGS_DEG + ENDS_DEG[:1])
+def test_joint3_cross_acceleration_each_step_with_only_joint2_driven(arm, mechanism, q_deg):
+    """Only joint 2 driven (100 Nm), 200 steps: joint 3's acceleration at every step within
+    STEP_TOL_RAD_S2 of the model's, which has no inertial coupling (G is diagonal in joints 2, 3)
+    and only gravity and, once moving, velocity terms. The old settings gave joint 3 a spurious
+    ±3.3 rad/s² that averaged out. (The other end of the elbow range is left out: joint 2's push
+    drives the elbow into its stop within the 40 ms.)"""
+    errors = _step_errors(arm, mechanism, np.radians(q_deg), lambda k: [0.0, 100.0, 0.0], 200)
+    assert np.abs(errors[:, 2]).max() <= STEP_TOL_RAD_S2, f"joint 3: {np.abs(errors[:, 2]).max():.4f} rad/s²"
+    assert np.abs(errors).max() <= STEP_TOL_RAD_S2
+
+
+@pytest.mark.parametrize("q_deg, torque, swing_first", [((30, 60, -40), (0.0, 0.0, 0.0), False),
+                                                        ((0, 90, -10), (3.0, -2.0, 2.0), False),
+                                                        ((0, 90, -10), (0.0, 0.0, 0.0), True)])
+def test_locked_fixture_reads_the_model_gravity_torque_every_step(arm, mechanism, q_deg, torque, swing_first):
+    """Every joint locked (still), gravity-level motor torques: from the first control tick (5
+    steps) to 2000 steps the fixture reads τ_g(q) − τ_motor within 0.02 Nm at every step: 0.5 % of
+    joint 3's gravity torque (3.6 Nm here). Also when locked while swinging. The old settings read
+    0.25-3.8 Nm off, two of the cases still 0.7-1 Nm off between 1000 and 2000 steps."""
+    q0 = np.radians(q_deg)
+    mechanism.reset(q0)
+    if swing_first:
+        for _ in range(200):
+            mechanism.step([50.0, 40.0, -20.0])
+    for j in range(3):
+        mechanism.set_locked(j, True)
+    tau = np.array(torque)
+    worst = 0.0
+    for k in range(1, 2001):
+        q, _ = mechanism.step(tau)
+        if k >= 5:
+            worst = max(worst, float(np.abs(mechanism.fixture_torques() - (arm.gravity_torque(q) - tau)).max()))
+    assert worst <= 0.02, f"fixture off the model by {worst:.4f} Nm"
+
+
 def test_decoupled_arm_gives_no_cross_acceleration_beyond_gravity(arm, mechanism):
     """With G diagonal, a torque on joint 2 accelerates joint 3 only through gravity."""
     q = np.radians([0, 90, 0])                  # forearm horizontal: joint 3 gravity is m g l3 (m4+m5)
@@ -148,3 +250,8 @@ def test_bad_inputs_rejected(arm, mechanism):
         Mechanism(arm, MechanismConfig(physics_dt_s=0.0))
     with pytest.raises(ValueError, match="solver_iterations"):
         Mechanism(arm, MechanismConfig(solver_iterations=2))
+    with pytest.raises(ValueError, match="constraint_inner_iterations"):
+        Mechanism(arm, MechanismConfig(constraint_inner_iterations=0))
+    for bad in (-1e-9, float("nan")):
+        with pytest.raises(ValueError, match="solver_residual_threshold"):
+            Mechanism(arm, MechanismConfig(solver_residual_threshold=bad))
