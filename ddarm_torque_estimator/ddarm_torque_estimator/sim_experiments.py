@@ -177,8 +177,12 @@ def fig77_asymmetry(calibration: Calibration, joint: str, *, seed: int = 2, posi
     period = 2 * math.pi / motors[joint].pole_pairs
     mid = 0.5 * (arm.lower + arm.upper)
     grid = np.tile(mid, (positions, 1))
-    # Only the studied joint moves; the other joints stay locked at mid-range.
-    grid[:, j] = mid[j] + (np.arange(positions) - positions / 2) * period / positions
+    # Only the studied joint moves; the other joints stay locked at mid-range. The positions sit half
+    # a resolver count off the count grid: a rotor held exactly on a count boundary (mid-range 90° is
+    # one) reads either count, tick by tick, as the fixture's nanoradian residual motion goes, and
+    # so does the drive's commutation ROM index, which would mix a third effect into the study.
+    half_count = math.pi / 2 ** sensors.resolver_bits
+    grid[:, j] = mid[j] + half_count + (np.arange(positions) - positions / 2) * period / positions
     cfg = RunConfig(seed=seed, positions=positions, levels=levels, zero_ticks=10, sim=base)
     rec = run(cfg, grid=grid)
     zero, loaded = segment(rec, j, cfg.settle_ticks)
