@@ -1,11 +1,17 @@
-"""Benchmark of the control graph (issue 4). Prints ``name: value unit`` lines.
+"""Benchmark of the whole graph. Prints ``name: value unit`` lines.
 
 1. floor: rclpy Float64 ping-pong between two processes (EventsExecutor), measured in this run;
-2. the full graph — sim + 3 servos + commander, separate processes (scripts/bringup.sh), lockstep,
-   1 kHz — real-time factor and the simulator's per-tick wall-time percentiles (its own log line);
-3. the same nodes composed in one process on one EventsExecutor.
+2. ``graph_full_separate``: simulator, three servos, estimator, commander and recorder, each its
+   own process (scripts/bringup.sh), lockstep, 1 kHz control, default physics, the commander's
+   sine on every joint (the arm moving): real-time factor and the simulator's tick percentiles;
+3. ``graph_full_composed``: the same nodes in one process (``DDARM_COMPOSED=1``, composed_graph);
+4. ``graph_full_separate_loaded_ratio``: (2) with one core kept busy by a CPU hog this benchmark
+   starts, divided by (2) unloaded;
+5. ``graph_full_realtime``: (2) in real-time mode (``mode:=realtime``): the share of ticks whose
+   every servo command answered that tick before the next one was integrated.
 
-    source scripts/env.sh && python -m ddarm_description.testing python bench/graph_bench.py [--sim-seconds 3]
+    source scripts/env.sh && python -m ddarm_description.testing python bench/graph_bench.py \
+        [--sim-seconds 5] [--realtime-seconds 60]
 """
 from __future__ import annotations
 
@@ -20,7 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ddarm_description.ros_node import QOS
+
 ROOT = Path(__file__).resolve().parents[1]
+SINE = "-p profile:=sine -p start:=immediate -p amplitude:=[0.3,0.3,0.3] -p frequency_hz:=0.5 -p duration_s:=100000.0"
 ECHO = """
 import rclpy
 from rclpy.experimental import EventsExecutor
@@ -43,8 +52,6 @@ def ping_pong(round_trips: int) -> dict[str, float]:
     import rclpy
     from rclpy.experimental import EventsExecutor
     from std_msgs.msg import Float64
-
-    from ddarm_description.ros_node import QOS
     echo = subprocess.Popen([sys.executable, "-c", ECHO])
     rclpy.init()
     node = rclpy.create_node("bench_ping")
@@ -76,82 +83,60 @@ def ping_pong(round_trips: int) -> dict[str, float]:
         echo.wait()
 
 
-def separate_processes(sim_seconds: float) -> dict[str, float]:
+def graph_run(sim_seconds: float, composed: bool = False, hog: bool = False, realtime: bool = False) -> dict:
+    """One full graph run via scripts/bringup.sh; the figures from the simulator's log."""
     run_dir = Path(tempfile.mkdtemp(prefix="ddarm_graph_bench_"))
-    env = dict(os.environ, DDARM_RUN_DIR=str(run_dir), DDARM_RECORD="0", DDARM_ESTIMATOR="0",
-               DDARM_SIM_ARGS=f"-p duration_s:={sim_seconds}", DDARM_SERVO_ARGS="-p mode:=position_accel")
-    subprocess.run(["bash", str(ROOT / "scripts/bringup.sh")], env=env, check=True, capture_output=True)
-    log = run_dir / "sim.log"
+    sim_args = f"-p duration_s:={sim_seconds}" + (" -p mode:=realtime" if realtime else "")
+    env = dict(os.environ, DDARM_RUN_DIR=str(run_dir), DDARM_SIM_ARGS=sim_args, DDARM_COMMANDER_ARGS=SINE,
+               DDARM_COMPOSED="1" if composed else "0")
+    log = run_dir / ("graph.log" if composed else "sim.log")
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"])] if hog else []
     try:
-        deadline = time.monotonic() + 60.0 + 20.0 * sim_seconds
-        while "lockstep tick wall time" not in log.read_text():
-            assert time.monotonic() < deadline, log.read_text()
+        subprocess.run(["bash", str(ROOT / "scripts/bringup.sh")], env=env, check=True, capture_output=True)
+        deadline = time.monotonic() + 120.0 + 40.0 * sim_seconds
+        final = "real time:" if realtime else "lockstep tick wall time"
+        while final not in log.read_text():
+            assert time.monotonic() < deadline, log.read_text()[-3000:]
             time.sleep(0.2)
     finally:
-        subprocess.run(["bash", str(ROOT / "scripts/stop.sh")], env=env, check=True, capture_output=True)
+        for h in hogs:
+            h.kill()
+        subprocess.run(["bash", str(ROOT / "scripts/stop.sh")], env=env, capture_output=True)
     text = log.read_text()
     stamps = re.findall(r"\[INFO\] \[(\d+\.\d+)\] \[ddarm\.sim\]: (sim running|reached duration_s)", text)
     wall = float(stamps[1][0]) - float(stamps[0][0]) if len(stamps) == 2 else float("nan")
+    out = {"rtf": sim_seconds / wall}
     m = re.search(r"p50 ([\d.]+) ms, p90 ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms", text)
-    return {"rtf": sim_seconds / wall, "p50": float(m.group(1)), "p90": float(m.group(2)),
-            "p99": float(m.group(3)), "max": float(m.group(4))}
-
-
-def one_process(sim_seconds: float) -> dict[str, float]:
-    import rclpy
-    from rclpy.experimental import EventsExecutor
-    from rclpy.parameter import Parameter
-
-    from ddarm_control.commander_node import CommanderNode
-    from ddarm_control.servo_node import ServoNode
-    from ddarm_sim.sim_node import SimNode
-    rclpy.init(args=["--ros-args", "-p", f"duration_s:={sim_seconds}"])
-    ex = EventsExecutor()
-    servos = [ServoNode(namespace=f"/ddarm/{j}", parameter_overrides=[Parameter("joint", value=j),
-                                                                      Parameter("mode", value="position_accel")])
-              for j in ("joint1", "joint2", "joint3")]
-    nodes = [CommanderNode(), *servos]
-    sim = SimNode()
-    for n in (*nodes, sim):
-        ex.add_node(n)
-    try:
-        # the same start-up gates as separate processes: commander, then servos, then the sim
-        deadline = time.monotonic() + 30.0
-        while not all(s.pub_stamped for s in servos):
-            ex.spin_once(timeout_sec=0.05)
-            assert time.monotonic() < deadline, "composed nodes not ready"
-        sim.wait_for_servos(ex)
-        sim._rt_start = time.monotonic()
-        ticks = []
-        t0 = time.perf_counter()
-        while not sim.finished:
-            t = time.perf_counter()
-            sim.step(ex)
-            ticks.append(time.perf_counter() - t)
-        wall = time.perf_counter() - t0
-    finally:
-        for n in (*nodes, sim):
-            n.destroy_node()
-        rclpy.shutdown()
-    w = np.array(ticks) * 1e3
-    return {"rtf": sim_seconds / wall, "p50": float(np.median(w)), "p90": float(np.percentile(w, 90)),
-            "p99": float(np.percentile(w, 99)), "max": float(w.max())}
+    if m:
+        out.update(p50=float(m.group(1)), p90=float(m.group(2)), p99=float(m.group(3)), max=float(m.group(4)))
+    m = re.search(r"real time: (\d+) of (\d+) ticks", text)
+    if m:
+        out["in_time"] = int(m.group(1)) / int(m.group(2))
+    return out
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--sim-seconds", type=float, default=3.0)
+    ap.add_argument("--sim-seconds", type=float, default=5.0)
+    ap.add_argument("--realtime-seconds", type=float, default=60.0)
     ap.add_argument("--round-trips", type=int, default=2000)
     args = ap.parse_args()
     pp = ping_pong(args.round_trips)
     print(f"pingpong_two_process_median_rtt: {pp['median'] * 1e6:.0f} us")
     print(f"pingpong_two_process_p99_rtt: {pp['p99'] * 1e6:.0f} us")
-    print(f"pingpong_two_process_rate: {pp['rate']:.0f} round_trips/s")
-    for name, result in (("graph_separate_processes", separate_processes(args.sim_seconds)),
-                         ("graph_one_process", one_process(args.sim_seconds))):
-        print(f"{name}_real_time_factor: {result['rtf']:.3f} x")
-        for q in ("p50", "p90", "p99", "max"):
-            print(f"{name}_tick_latency_{q}: {result[q]:.3f} ms")
+    separate = graph_run(args.sim_seconds)
+    print(f"graph_full_separate_real_time_factor: {separate['rtf']:.3f} x")
+    for q in ("p50", "p90", "p99", "max"):
+        print(f"graph_full_separate_tick_wall_{q}: {separate[q]:.3f} ms")
+    composed = graph_run(args.sim_seconds, composed=True)
+    print(f"graph_full_composed_real_time_factor: {composed['rtf']:.3f} x")
+    print(f"graph_full_composed_tick_wall_p50: {composed['p50']:.3f} ms")
+    loaded = graph_run(args.sim_seconds, hog=True)
+    print(f"graph_full_separate_loaded_real_time_factor: {loaded['rtf']:.3f} x (one CPU hog)")
+    print(f"graph_full_separate_loaded_ratio: {loaded['rtf'] / separate['rtf']:.3f} ratio")
+    realtime = graph_run(args.realtime_seconds, realtime=True)
+    print(f"graph_full_realtime_commands_in_time: {100 * realtime['in_time']:.2f} % of ticks "
+          f"({args.realtime_seconds:g} s)")
     return 0
 
 

@@ -7,7 +7,9 @@
 # the configuration it measures first: the arm holds where it is. DDARM_SERVO_MODE=passive leaves
 # every joint unservoed (the arm sags onto its stops under gravity).
 # ROS parameters per node: DDARM_SIM_ARGS, DDARM_SERVO_ARGS, DDARM_COMMANDER_ARGS, DDARM_RECORDER_ARGS
-# (words of "-p name:=value" pairs; a mode in DDARM_SERVO_ARGS wins over DDARM_SERVO_MODE). DDARM_RECORD=0 / DDARM_ESTIMATOR=0 leave the recorder / estimator out. DDARM_READY_TIMEOUT_S
+# (words of "-p name:=value" pairs; a mode in DDARM_SERVO_ARGS wins over DDARM_SERVO_MODE).
+# DDARM_COMPOSED=1: every node in one process (ddarm_tools composed_graph, one executor, as a ROS 2
+# component container hosts nodes), with the same parameters; its log and PID are graph.log/graph.pid. DDARM_RECORD=0 / DDARM_ESTIMATOR=0 leave the recorder / estimator out. DDARM_READY_TIMEOUT_S
 # (default 60). Stop with scripts/stop.sh (same DDARM_RUN_DIR).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -18,6 +20,24 @@ export DDARM_RUN_DIR="${DDARM_RUN_DIR:-$root/runs/current}"
 mkdir -p "$DDARM_RUN_DIR"
 if compgen -G "$DDARM_RUN_DIR/*.pid" > /dev/null; then
   echo "bringup: $DDARM_RUN_DIR has PID files of a running graph; scripts/stop.sh first" >&2; exit 1
+fi
+if [ "${DDARM_COMPOSED:-0}" = 1 ]; then
+  params="$(python -m ddarm_tools.composed bringup-params "$DDARM_RUN_DIR/graph_params.yaml")"
+  flags=(--joints ${DDARM_JOINTS:-joint1 joint2 joint3})
+  [ "${DDARM_RECORD:-1}" = 1 ] || flags+=(--no-recorder)
+  [ "${DDARM_ESTIMATOR:-1}" = 1 ] || flags+=(--no-estimator)
+  "$root/install/ddarm_tools/lib/ddarm_tools/composed_graph" "${flags[@]}" --ros-args --params-file "$params" \
+    > "$DDARM_RUN_DIR/graph.log" 2>&1 &
+  echo $! > "$DDARM_RUN_DIR/graph.pid"
+  echo "composed_graph started: pid $!, log $DDARM_RUN_DIR/graph.log, ROS_DOMAIN_ID=$ROS_DOMAIN_ID"
+  if python -m ddarm_control.ros_ready_probe --timeout "${DDARM_READY_TIMEOUT_S:-60}" --pids "$(cat "$DDARM_RUN_DIR/graph.pid")" \
+       --publisher /clock /ddarm/commander/references; then
+    echo "bringup: graph ready, composed in one process (ROS_DOMAIN_ID=$ROS_DOMAIN_ID, log $DDARM_RUN_DIR/graph.log)"
+    exit 0
+  fi
+  echo "bringup: graph not ready; see $DDARM_RUN_DIR/graph.log; stopping it" >&2
+  bash "$root/scripts/stop.sh" >&2 || true
+  exit 1
 fi
 joints=(${DDARM_JOINTS:-joint1 joint2 joint3})
 publishers=(/clock /ddarm/commander/references)

@@ -126,9 +126,11 @@ def spin_until_stopped(node: Node, executor: EventsExecutor, stop: Stop) -> None
 
 
 def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None, *, logger_name: str = "ddarm",
-             loop: Loop = spin_until_stopped, exit_budget_s: float = EXIT_BUDGET_S) -> int:
-    """The process main of every ddarm node (module docstring: the shutdown policy). Returns the
-    exit status only where the process must go on (never for a real process: it ends here)."""
+             loop: Loop = spin_until_stopped, exit_budget_s: float = EXIT_BUDGET_S,
+             before_teardown: Callable[[], None] | None = None) -> int:
+    """The process main of every ddarm node (module docstring: the shutdown policy); the process
+    ends here. ``before_teardown`` destroys what else the process made (the composed graph's other
+    nodes), after the executor has let go of them."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = Stop()
 
@@ -159,6 +161,8 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None, *
         faulthandler.dump_traceback_later(exit_budget_s, exit=True)
         if executor is not None:
             executor.shutdown()
+        if before_teardown is not None:
+            before_teardown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

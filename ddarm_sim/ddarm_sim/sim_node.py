@@ -66,6 +66,8 @@ class SimNode(Node):
         self._tick_wall = np.zeros(1 << 16)      # wall time of each lockstep tick (ring), for the log
         self.finished = False
         self._stop = threading.Event()
+        self._realtime_stamps = [-1] * len(JOINTS)     # stamp of each joint's latest stamped command
+        self._realtime_ticks = self._realtime_in_time = 0
         self._apply(p)
 
         self.pub_clock = self.create_publisher(Clock, T.CLOCK.name, QOS)
@@ -135,6 +137,7 @@ class SimNode(Node):
             return
         if self.params.mode == "realtime":
             self._take_float(i, value)
+            self._realtime_stamps[i] = stamp_ns(msg.header.stamp)
             return
         verdict = self.gate.offer(joint, stamp_ns(msg.header.stamp), value)
         if verdict is Offer.ACCEPTED:
@@ -428,14 +431,20 @@ class SimNode(Node):
         self._tick_wall[self.sim.tick % len(self._tick_wall)] = time.perf_counter() - started
 
     def _realtime_tick(self, executor) -> None:
-        target = self._rt_start + self.sim.tick * self.sim.config.tick_s / self.params.speed_factor
+        """Publish tick k at its wall time, give the servos until tick k+1's wall time to answer,
+        then integrate with the latest commands; a tick is in time when every expected joint's
+        command answers it."""
+        stamp = self.publish(self.sim.sample())
+        target = self._rt_start + (self.sim.tick + 1) * self.sim.config.tick_s / self.params.speed_factor
         while self._running():
             remaining = target - time.monotonic()
             if remaining <= 0.0:
                 break
             executor.spin_once(timeout_sec=remaining)
         executor.spin_once(timeout_sec=0.0)
-        self.publish(self.sim.sample())
+        expected = [JOINTS.index(j) for j in self.params.expected_joints]
+        self._realtime_ticks += 1
+        self._realtime_in_time += all(self._realtime_stamps[i] == stamp for i in expected)
         self._apply_watchdog(time.monotonic())
         self.sim.advance(self.latest)
 
@@ -477,6 +486,10 @@ class SimNode(Node):
             if self.params.mode == "lockstep":
                 # the run's last ticks are in every recorder's bag before the simulator says it is done
                 self._wait_for_recorders(executor, self.sim.tick - 1, window=0)
+        if self.params.mode == "realtime" and self._realtime_ticks:
+            share = self._realtime_in_time / self._realtime_ticks
+            self.get_logger().info(f"real time: {self._realtime_in_time} of {self._realtime_ticks} ticks "
+                                   f"({100 * share:.2f} %) had every expected servo's command in time")
         if self.params.mode == "lockstep" and self.sim.tick > 1:
             walls = self._tick_wall[1:min(self.sim.tick, len(self._tick_wall))] * 1e3
             p50, p90, p99 = np.percentile(walls, [50, 90, 99])

@@ -218,6 +218,9 @@ def test_realtime_mode_paces_to_the_wall_clock(domain, tmp_path):
         assert stop(sim) == 0
     # paced at half speed: the second and third one-second windows are close to 0.5
     assert len(rtf) >= 3 and all(abs(r - 0.5) < 0.05 for r in rtf[1:3]), rtf
+    # no servo answered: no tick had its commands in time, and the simulator says so at its stop
+    assert re.search(r"real time: 0 of \d+ ticks \(0.00 %\) had every expected servo's command in time",
+                     sim_log.read_text())
 
 
 def test_load_starts_at_the_requested_tick(domain, tmp_path):

@@ -92,3 +92,16 @@ def test_torque_calibration_short_form(env, tmp_path):
         assert m["after_max_error_pct"] < 2.0
     assert (result.run_dir / "calibrate" / "calibration.yaml").exists()
     assert set(result.rows) == {"yt.cal.cw", "yt.cal.ccw"}
+
+
+def test_step_short_form_composed_in_one_process(env, tmp_path):
+    """The runner's --composed: every node in one process (composed_graph), the same lockstep and
+    the same bag: every tick recorded, the step row the same as the separate processes give."""
+    separate = run_experiment(load_experiment("step_pva"), tmp_path, short=True, env=env)
+    composed = run_experiment(load_experiment("step_pva"), tmp_path, short=True, env=env, composed=True)
+    counts = composed.metrics["recorded_messages"]["topics"]
+    assert counts["/clock"]["messages"] == _ticks(composed)
+    assert counts["/ddarm/joint2/current_command/stamped"]["messages"] == _ticks(composed)
+    # lockstep: the same inputs give the same messages, however the nodes are hosted
+    assert composed.rows == separate.rows
+    assert (composed.run_dir / "logs" / "graph.log").exists()

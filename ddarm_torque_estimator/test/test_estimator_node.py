@@ -79,6 +79,12 @@ class Listener:
         self.spin_until(lambda: self.node.count_publishers("/ddarm/torque_estimates") > 0
                         and self.node.count_publishers("/ddarm/estimator/status") > 0, DISCOVERY_TIMEOUT_S,
                         "the estimator node's publishers")
+        # our readers seeing its writers does not mean its writers have matched our readers (a volatile
+        # estimate published in between is lost, and the test then waits for it forever, as it did
+        # on CI): a status received proves its participant has matched this listener's readers, which
+        # were announced before the status reader
+        seen = len(self.status)
+        self.spin_until(lambda: len(self.status) > seen, DISCOVERY_TIMEOUT_S, "a status from the node")
 
     def last_status(self) -> dict[str, tuple[int, str, dict[str, str]]]:
         return {s.name: (s.level, s.message, {kv.key: kv.value for kv in s.values}) for s in self.status[-1].status}

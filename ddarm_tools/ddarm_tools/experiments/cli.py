@@ -18,6 +18,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--short", action="store_true", help="the short form CI runs")
     p.add_argument("--out", type=Path, default=Path("runs"), help="where the run directory goes (default runs/)")
     p.add_argument("--list", action="store_true", help="list the experiments")
+    p.add_argument("--composed", action="store_true",
+                   help="every node in one process (composed_graph), as a component container would host them")
     p.set_defaults(func=_run)
     # listed for --help; its arguments go to reproduce.main unparsed (see PASSTHROUGH)
     sub.add_parser("reproduce-thesis", help="run every experiment and write the seed-vs-ours table")
@@ -50,7 +52,8 @@ def _run(args: argparse.Namespace) -> int:
         experiment = load_experiment(args.name)
         report = ProgressReport(sys.stderr)
         report.start(1, experiment.name, experiment.short_duration_s if args.short else experiment.duration_s)
-        result = run_experiment(experiment, args.out, short=args.short, progress=report.update)
+        result = run_experiment(experiment, args.out, short=args.short, progress=report.update,
+                                composed=args.composed)
         report.done()
     except (ExperimentError, RuntimeError, FileNotFoundError, TimeoutError) as exc:
         print(f"ddarm_tools experiment: error: {exc}", file=sys.stderr)

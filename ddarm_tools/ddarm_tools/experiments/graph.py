@@ -62,6 +62,12 @@ class Graph:
         self.nodes.append(node)
         return node
 
+    def add_command(self, name: str, command: list[str]) -> NodeProcess:
+        """A process given by its whole command line (its parameters are in it)."""
+        node = NodeProcess(name, command, self.run_dir / "logs" / f"{name}.log")
+        self.nodes.append(node)
+        return node
+
     def start(self, node: NodeProcess) -> None:
         node.log.parent.mkdir(parents=True, exist_ok=True)
         node.process = subprocess.Popen(node.command, env=self.env, stdout=open(node.log, "w"),

@@ -76,8 +76,9 @@ def _wait_for_sim(sim, timeout: float, started: float, progress: Progress | None
 
 def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
                    env: dict[str, str] | None = None, timeout_factor: float = 30.0,
-                   progress: Progress | None = None) -> RunResult:
-    """Run ``experiment`` (its short form for CI when ``short``) and analyse its bag."""
+                   progress: Progress | None = None, composed: bool = False) -> RunResult:
+    """Run ``experiment`` (its short form for CI when ``short``) and analyse its bag. ``composed``:
+    every node in one process (``composed_graph``) instead of one process each."""
     stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
     run_dir = out_root / f"{experiment.name}{'-short' if short else ''}-{stamp}"
     run_dir.mkdir(parents=True, exist_ok=False)
@@ -86,34 +87,46 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     arm = arm_name(experiment)
     graph = Graph(run_dir, env)
 
-    recorder = graph.add("recorder", "ddarm_tools", "recorder_node",
-                         {"output_dir": str(run_dir), "bag_name": "bag", "qos_depth": 1000})
-    servos = [graph.add(f"servo_{joint}", "ddarm_control", "servo_node",
-                        {"use_sim_time": True, "arm": arm, "joint": joint, **params},
-                        namespace=f"{T.NAMESPACE}/{joint}")
-              for joint, params in experiment.servos.items()]
-    others = []
+    # every node's parameters, by fully qualified name
+    sections = {T.RECORDER_NODE: {"output_dir": str(run_dir), "bag_name": "bag", "qos_depth": 1000}}
+    for joint, params in experiment.servos.items():
+        sections[T.SERVO_NODE.format(joint=joint)] = {"use_sim_time": True, "arm": arm, "joint": joint, **params}
     if experiment.commander is not None:
         commander = dict(experiment.commander)
         if "reference_file" in commander and not Path(commander["reference_file"]).is_absolute():
             commander["reference_file"] = str(Path(experiment.path).parent / commander["reference_file"])
-        others.append(graph.add("commander", "ddarm_control", "commander_node",
-                                {"use_sim_time": True, "arm": arm, **commander}))
+        sections[T.COMMANDER_NODE] = {"use_sim_time": True, "arm": arm, **commander}
     if experiment.estimator is not None:
-        others.append(graph.add("estimator", "ddarm_torque_estimator", "estimator_node",
-                                {"use_sim_time": True, **experiment.estimator}))
+        sections[T.ESTIMATOR_NODE] = {"use_sim_time": True, **experiment.estimator}
     # who must hear tick 0 (servos wait for each tick's estimate and reference; the simulator stops
     # waiting for a joint after lockstep_timeout_s)
-    present = [T.RECORDER_NODE] + ([T.ESTIMATOR_NODE] if experiment.estimator is not None else []) + (
-        [T.COMMANDER_NODE] if experiment.commander is not None else [])
-    listeners = T.startup_wiring(present)
-    sim_params = {"expected_joints": [j for j in JOINTS if j in experiment.servos],
-                  "progress_period_s": PROGRESS_PERIOD_S, **listeners, **experiment.sim, "duration_s": duration}
-    sim = graph.add("sim", "ddarm_sim", "sim_node", sim_params)
+    listeners = T.startup_wiring(list(sections))
+    sections[T.SIM_NODE] = {"expected_joints": [j for j in JOINTS if j in experiment.servos],
+                            "progress_period_s": PROGRESS_PERIOD_S, **listeners, **experiment.sim,
+                            "duration_s": duration}
+    if composed:
+        from ddarm_tools.composed import write_params
+        (run_dir / "params").mkdir(parents=True, exist_ok=True)
+        params_file = write_params(run_dir / "params" / "graph.yaml", sections)
+        flags = ["--exit-with-sim", "--joints", *experiment.servos]
+        flags += [] if experiment.estimator is not None else ["--no-estimator"]
+        sim = graph.add_command("graph", [str(executable("ddarm_tools", "composed_graph")), *flags, "--ros-args",
+                                          "--params-file", str(params_file)])
+        first, rest = [], []
+    else:
+        recorder = graph.add("recorder", "ddarm_tools", "recorder_node", sections[T.RECORDER_NODE])
+        rest = [graph.add(f"servo_{joint}", "ddarm_control", "servo_node", sections[T.SERVO_NODE.format(joint=joint)],
+                          namespace=f"{T.NAMESPACE}/{joint}") for joint in experiment.servos]
+        if T.COMMANDER_NODE in sections:
+            rest.append(graph.add("commander", "ddarm_control", "commander_node", sections[T.COMMANDER_NODE]))
+        if T.ESTIMATOR_NODE in sections:
+            rest.append(graph.add("estimator", "ddarm_torque_estimator", "estimator_node",
+                                  sections[T.ESTIMATOR_NODE]))
+        first = [recorder]
+        sim = graph.add("sim", "ddarm_sim", "sim_node", sections[T.SIM_NODE])
     started = time.monotonic()
     try:
-        graph.start(recorder)
-        for node in servos + others:
+        for node in first + rest:
             graph.start(node)
         graph.start(sim)
         timeout = 120.0 + timeout_factor * duration
@@ -123,11 +136,12 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
             raise RuntimeError(f"{experiment.name}: the simulation did not finish within {timeout:.0f} s; "
                                f"see {sim.log}") from exc
         if code != 0:
-            raise RuntimeError(f"{experiment.name}: sim_node exited with {code}; see {sim.log}")
-        for node in servos + others:
+            raise RuntimeError(f"{experiment.name}: {sim.name} exited with {code}; see {sim.log}")
+        for node in rest:
             graph.stop(node)
-        if graph.stop(recorder) != 0:
-            raise RuntimeError(f"{experiment.name}: the recorder did not stop cleanly; see {recorder.log}")
+        for node in first:
+            if graph.stop(node) != 0:
+                raise RuntimeError(f"{experiment.name}: the recorder did not stop cleanly; see {node.log}")
     finally:
         graph.stop_all()
     wall_s = time.monotonic() - started

@@ -1,0 +1,161 @@
+"""``ros2 run ddarm_tools composed_graph``: the whole graph in one process, on one executor, as a
+ROS 2 component container hosts nodes (rclpy has no containers: this is its equivalent for ddarm).
+
+    composed_graph [--joints joint1 joint2 joint3] [--no-estimator] [--no-recorder] [--exit-with-sim]
+                   --ros-args --params-file graph.yaml
+
+The nodes are the same classes as the separate executables (the simulator, one servo per joint in
+``/ddarm/<joint>``, the commander, the estimator, the recorder), with the same topics and the same
+lockstep: only the DDS hops between processes are gone. Their parameters come from one params
+file with a section per node's fully qualified name (``/ddarm/sim``, ``/ddarm/joint2/servo``, ...),
+as ``ros2 run`` takes them; ``write_params`` writes one. The simulator's loop drives the executor;
+with ``--exit-with-sim`` the process ends when the simulation reaches its ``duration_s`` (the
+recorder's bag is finalised first), otherwise on SIGINT/SIGTERM like any node.
+"""
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+from typing import Any
+
+import rclpy
+import yaml
+from rclpy.node import Node
+
+from ddarm_description import topics as T
+from ddarm_description.ros_node import StartupError, Stop, run_node
+
+
+def servo_node_name(joint: str) -> str:
+    return T.SERVO_NODE.format(joint=joint)
+
+
+def write_params(path: Path, sections: dict[str, dict[str, Any]]) -> Path:
+    """One params file for the composed graph: ``{fully qualified node name: {parameter: value}}``."""
+    path.write_text(yaml.safe_dump({node: {"ros__parameters": params} for node, params in sections.items()},
+                                   sort_keys=False))
+    return path
+
+
+def _value(text: str) -> Any:
+    return yaml.safe_load(text)
+
+
+def sections_from_args(**node_args: str) -> dict[str, dict[str, Any]]:
+    """Sections from ``-p name:=value`` words per node (the words of scripts/bringup.sh's
+    ``DDARM_*_ARGS``); ``servo`` words go to every servo's section as ``servo:<joint>``."""
+    sections: dict[str, dict[str, Any]] = {}
+    for node, words in node_args.items():
+        items = shlex.split(words or "")
+        params: dict[str, Any] = {}
+        for i, word in enumerate(items):
+            if word == "-p" and i + 1 < len(items):
+                name, _, value = items[i + 1].partition(":=")
+                params[name] = _value(value)
+        sections[node] = params
+    return sections
+
+
+def bringup_sections(env: dict[str, str]) -> dict[str, dict[str, Any]]:
+    """The composed graph's sections from scripts/bringup.sh's environment (``DDARM_*_ARGS``,
+    ``DDARM_SERVO_MODE``, ``DDARM_JOINTS``, ``DDARM_RECORD``, ``DDARM_ESTIMATOR``, ``DDARM_RUN_DIR``),
+    with what bringup.sh gives the separate processes: sim time on, the servos' mode, who must hear
+    tick 0."""
+    joints = env.get("DDARM_JOINTS", " ".join(T.JOINT_NAMES)).split()
+    given = sections_from_args(sim=env.get("DDARM_SIM_ARGS", ""), servo=env.get("DDARM_SERVO_ARGS", ""),
+                               commander=env.get("DDARM_COMMANDER_ARGS", ""),
+                               recorder=env.get("DDARM_RECORDER_ARGS", ""))
+    present = [T.COMMANDER_NODE]
+    sections = {T.COMMANDER_NODE: {"use_sim_time": True, **given["commander"]}}
+    for joint in joints:
+        sections[servo_node_name(joint)] = {"use_sim_time": True, "joint": joint,
+                                            "mode": env.get("DDARM_SERVO_MODE", "position_accel"), **given["servo"]}
+    if env.get("DDARM_ESTIMATOR", "1") == "1":
+        sections[T.ESTIMATOR_NODE] = {"use_sim_time": True}
+        present.append(T.ESTIMATOR_NODE)
+    if env.get("DDARM_RECORD", "1") == "1":
+        sections[T.RECORDER_NODE] = {"output_dir": str(Path(env.get("DDARM_RUN_DIR", "runs/current")) / "bags"),
+                                     **given["recorder"]}
+        present.append(T.RECORDER_NODE)
+    sections[T.SIM_NODE] = {**T.startup_wiring(present), **given["sim"]}
+    return sections
+
+
+class ComposedGraph:
+    """The nodes of one graph, created in one process."""
+
+    def __init__(self, joints: list[str], estimator: bool, recorder: bool):
+        from ddarm_control.commander_node import CommanderNode
+        from ddarm_control.servo_node import ServoNode
+        from ddarm_sim.sim_node import SimNode
+        self.nodes: list[Node] = []
+        try:
+            if recorder:
+                from ddarm_tools.recorder_node import RecorderNode
+                self.recorder = RecorderNode()
+                self.nodes.append(self.recorder)
+            else:
+                self.recorder = None
+            self.servos = [ServoNode(namespace=f"{T.NAMESPACE}/{j}") for j in joints]
+            self.nodes += self.servos
+            self.nodes.append(CommanderNode())
+            if estimator:
+                from ddarm_torque_estimator.estimator_node import EstimatorNode
+                self.nodes.append(EstimatorNode())
+            self.sim = SimNode()
+            self.nodes.append(self.sim)
+        except ValueError as exc:        # a node's bad start-up parameter
+            for node in self.nodes:
+                node.destroy_node()
+            raise StartupError(str(exc)) from None
+
+
+
+def _run(graph: ComposedGraph, executor, stop: Stop, exit_with_sim: bool) -> None:
+    for node in graph.nodes[:-1]:
+        executor.add_node(node)          # run_node added the graph itself: the simulator
+    graph.sim.run(executor, stop)
+    while not exit_with_sim and not stop.is_set() and rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)
+    if graph.recorder is not None:
+        from ddarm_tools.recorder_node import _drain
+        _drain(executor, graph.recorder)
+        graph.recorder.close(stop.reason or "simulation done")
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["bringup-params"]:         # scripts/bringup.sh with DDARM_COMPOSED=1
+        import os
+        print(write_params(Path(argv[1]), bringup_sections(dict(os.environ))))
+        return 0
+    own, ros = (argv[:argv.index("--ros-args")], argv[argv.index("--ros-args"):]) if "--ros-args" in argv else (
+        argv, [])
+    ap = argparse.ArgumentParser(prog="composed_graph", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--joints", nargs="+", default=list(T.JOINT_NAMES))
+    ap.add_argument("--no-estimator", action="store_true")
+    ap.add_argument("--no-recorder", action="store_true")
+    ap.add_argument("--exit-with-sim", action="store_true", help="end when the simulation reaches duration_s")
+    args = ap.parse_args(own)
+    holder: dict[str, ComposedGraph] = {}
+
+    def make() -> Node:
+        holder["graph"] = ComposedGraph(args.joints, not args.no_estimator, not args.no_recorder)
+        return holder["graph"].sim
+
+    def loop(sim, executor, stop) -> None:
+        _run(holder["graph"], executor, stop, args.exit_with_sim)
+
+    def teardown_graph() -> None:
+        graph = holder.get("graph")
+        if graph is not None:
+            for node in graph.nodes[:-1]:
+                node.destroy_node()
+    return run_node(make, ["composed_graph", *ros], logger_name="ddarm.composed", loop=loop,
+                    exit_budget_s=5.0, before_teardown=teardown_graph)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
