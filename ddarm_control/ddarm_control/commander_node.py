@@ -53,6 +53,7 @@ class CommanderNode(Node):
         self._pending_ticks: list[int] = []
         self._last_tick = -1
         self._last_clock_ns = -1
+        self._tick_ns: int | None = None        # the clock's step, once two ticks have been seen
         self._next_progress_ns = 0
         self._done: bool | None = None
         self.published = 0
@@ -175,11 +176,18 @@ class CommanderNode(Node):
             self._reference, self._profile, self._last_tick = None, None, -1
             self._pending_start = self.params.start == "immediate"
             self._torque_started = False
+            self._tick_ns = None
+        elif self._last_clock_ns >= 0 and t > self._last_clock_ns:
+            self._tick_ns = t - self._last_clock_ns
         self._last_clock_ns = t
         if self._reference is None:
             self._pending_ticks.append(t)       # answered as soon as the first joint state is in
             return
         self._tick(t)
+        if self._tick_ns is not None:
+            # the next tick's references too, before its joint states exist: the servos find them
+            # waiting, so the commander is off the lockstep's critical path (it knows its profile)
+            self._tick(t + self._tick_ns)
 
     def _tick(self, t: int) -> None:
         if t <= self._last_tick or self.pub_references is None:

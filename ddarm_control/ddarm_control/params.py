@@ -132,6 +132,11 @@ class ServoParameters:
 class ServoNodeParameters(ServoParameters):
     """The servo's parameters plus the node's own (all declared ROS parameters)."""
     status_period_s: float = declared(0.1, "s", "period of servo_status, simulated time", 0.001, 10.0)
+    monitor_period_s: float = declared(0.01, "s", "period (simulated time) of the two per-tick duplicates "
+                                                  "meant for people: the Float64 current_command and "
+                                                  "servo_state (0: every tick); the stamped command, which "
+                                                  "the simulator and the analyses use, is every tick",
+                                       0.0, 10.0)
     simulator_timeout_s: float = declared(2.0, "s", "wall time without /clock or joint states after which the "
                                                     "servo logs that it waits for the simulator and reports it "
                                                     "in servo_status once a second", 0.0, 3600.0,

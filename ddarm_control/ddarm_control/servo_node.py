@@ -62,6 +62,7 @@ class ServoNode(Node):
         self._names_cache: dict[tuple[str, ...], tuple[int, list[int]] | None] = {}
         self._command_a = 0.0
         self._next_status_ns = 0
+        self._next_monitor_ns = 0
         self._clock_ns = -1
         self._restarts = 0
         self.answered = 0
@@ -162,6 +163,10 @@ class ServoNode(Node):
         self.ticks.period_ns, self.ticks.stale_periods = round(new.period_s * 1e9), new.stale_periods
         self.ticks.required = self._required()
         return None
+
+    @property
+    def _monitor_ns(self) -> int:
+        return round(self.params.monitor_period_s * 1e9)
 
     def _set_mode_parameter(self, mode: Mode) -> None:
         """Keep the ``mode`` parameter equal to the mode in force (a forced hold shows in
@@ -326,10 +331,14 @@ class ServoNode(Node):
         m.header.stamp = stamp
         m.effort[0] = self._command_a
         self.pub_stamped.publish(m)
-        self.pub_float.publish(Float64(data=self._command_a))
-        self._m_state.header.stamp = stamp
-        self.pub_state.publish(self._m_state)
         self.answered += 1
+        # the duplicates for people (ros2 topic echo) are off the tick path: each publication costs
+        # about as much as the tick's law
+        if k >= self._next_monitor_ns or k < self._next_monitor_ns - self._monitor_ns:
+            self._next_monitor_ns = k + self._monitor_ns
+            self.pub_float.publish(Float64(data=self._command_a))
+            self._m_state.header.stamp = stamp
+            self.pub_state.publish(self._m_state)
 
     def _publish_status(self, t: int, waiting_s: float | None = None) -> None:
         """``waiting_s``: wall seconds the simulator has been silent (None: it talks)."""

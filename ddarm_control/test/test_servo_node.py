@@ -63,8 +63,9 @@ def test_answers_each_tick_once_and_settles_a_step(graph, servo):
     stamps = [a.stamp_ns for a in sim.answers["joint2"]]
     assert stamps == [k * 1_000_000 for k in range(150)], "each tick answered once, stamped like its state"
     assert sim.timeouts == 0
-    graph.spin_until(lambda: sim.floats["joint2"] >= 150, 5.0)
-    assert sim.floats["joint2"] == 150, "the Float64 form accompanies every stamped command"
+    graph.spin_until(lambda: sim.floats["joint2"] >= 15, 5.0)
+    # the Float64 duplicate is for people: every monitor_period_s (10 ms), ticks 0, 10, ... 140
+    assert sim.floats["joint2"] == 15, "the Float64 form every monitor_period_s"
     t, a, _ = sim.series("joint2")
     m = step_metrics(t, a, sim.q0[J2], step, t_step)
     # the pure-core figures for this plant (CONTROL.md §2, ideal sensors): settling 21 ms, no

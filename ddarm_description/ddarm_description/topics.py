@@ -118,11 +118,13 @@ CURRENT_COMMAND_STAMPED = Topic(
     "`name` [<joint>], `effort` [phase-current amplitude request, A]; stamp = stamp of the joint state it answers "
     "(lockstep)", "every tick")
 CURRENT_COMMAND = Topic("/ddarm/{joint}/current_command", FLOAT64, SERVO_NODE,
-                        "current request, A (the simulator takes it in real-time mode, and by `ros2 topic pub`)",
-                        "every tick")
+                        "current request, A, for people (`ros2 topic echo`); the simulator also takes one from "
+                        "`ros2 topic pub` (real-time mode, or a joint lockstep does not wait for)",
+                        "`monitor_period_s` (100 Hz)")
 SERVO_STATE = Topic(
     "/ddarm/{joint}/servo_state", JOINT_STATE, SERVO_NODE,
-    "`position` reference (rad), `velocity` position error (rad), `effort` current command (A)", "every tick")
+    "`position` reference (rad), `velocity` position error (rad), `effort` current command (A)",
+    "`monitor_period_s` (100 Hz)")
 SERVO_STATUS = Topic("/ddarm/{joint}/servo_status", DIAGNOSTICS, SERVO_NODE,
                      "mode, saturation, stale input, refused references; waiting for a silent simulator",
                      "10 Hz (1 Hz wall while the simulator is silent)")
@@ -146,7 +148,8 @@ ESTIMATOR_STATUS = Topic(
 COMMANDER_REFERENCES = Topic(
     "/ddarm/commander/references", JOINT_STATE, COMMANDER_NODE,
     "`position` reference (rad), `velocity` (rad/s), `effort` reference acceleration (rad/s²), per joint; stamp = "
-    "the `/clock` tick it answers", "every tick", STAMPED_INPUT_QOS)
+    "the tick it is for: published on `/clock` t_k for t_k and t_k+1 (a tick ahead, so the servos never wait "
+    "for it)", "every tick", STAMPED_INPUT_QOS)
 COMMANDER_TORQUE_REFERENCES = Topic(
     "/ddarm/commander/torque_references", JOINT_STATE, COMMANDER_NODE,
     "`effort` torque demand (Nm) per joint; stamp = the `/clock` tick it answers; only while `torque_profile` is "

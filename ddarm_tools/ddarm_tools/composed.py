@@ -70,7 +70,7 @@ def bringup_sections(env: dict[str, str]) -> dict[str, dict[str, Any]]:
     present = [T.COMMANDER_NODE]
     sections = {T.COMMANDER_NODE: {"use_sim_time": True, **given["commander"]}}
     for joint in joints:
-        sections[servo_node_name(joint)] = {"use_sim_time": True, "joint": joint,
+        sections[servo_node_name(joint)] = {"joint": joint,
                                             "mode": env.get("DDARM_SERVO_MODE", "position_accel"), **given["servo"]}
     if env.get("DDARM_ESTIMATOR", "1") == "1":
         sections[T.ESTIMATOR_NODE] = {"use_sim_time": True}

@@ -90,7 +90,8 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     # every node's parameters, by fully qualified name
     sections = {T.RECORDER_NODE: {"output_dir": str(run_dir), "bag_name": "bag", "qos_depth": 1000}}
     for joint, params in experiment.servos.items():
-        sections[T.SERVO_NODE.format(joint=joint)] = {"use_sim_time": True, "arm": arm, "joint": joint, **params}
+        # a servo needs no ROS clock (it answers stamps): without use_sim_time it takes /clock once
+        sections[T.SERVO_NODE.format(joint=joint)] = {"arm": arm, "joint": joint, **params}
     if experiment.commander is not None:
         commander = dict(experiment.commander)
         if "reference_file" in commander and not Path(commander["reference_file"]).is_absolute():
