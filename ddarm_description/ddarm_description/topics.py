@@ -134,8 +134,8 @@ TORQUE_REFERENCE = Topic("/ddarm/{joint}/torque_reference", FLOAT64, USER,
                          "torque demand, Nm (torque and open-loop modes with `torque_source: topic`)", "any")
 TORQUE_ESTIMATE = Topic(
     "/ddarm/{joint}/torque_estimate", FLOAT64, ESTIMATOR_NODE,
-    "Nm; on a faulty sample (NaN input, KCL residual, ADC rail) the last good estimate again, never NaN",
-    "every matched tick")
+    "Nm, for people (`ros2 topic echo`); on a faulty sample (NaN input, KCL residual, ADC rail) the last good "
+    "estimate again, never NaN", "`monitor_period_s` (100 Hz)")
 TORQUE_ESTIMATES = Topic(
     "/ddarm/torque_estimates", JOINT_STATE, ESTIMATOR_NODE,
     "`name` = parameter `joints`, `effort` estimated torque (Nm) per joint (same fault policy), stamp = stamp of "

@@ -126,6 +126,7 @@ class EstimatorNode(Node):
         self._malformed = 0
         self._published = 0
         self._period = {"malformed": 0, "dropped": 0, "busy_s": 0.0, "max_s": 0.0, "count": 0}
+        self._next_monitor_ns = 0
         self.errors = ThrottledErrors(self)
         for joint in self._joints.values():
             joint.publisher = self.create_publisher(Float64, T.TORQUE_ESTIMATE.name_for(joint.name), qos)
@@ -242,6 +243,13 @@ class EstimatorNode(Node):
         out.header.stamp = stamp
         out.name = list(self.params.joints)
         efforts = []
+        stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        monitor_ns = round(self.params.monitor_period_s * 1e9)
+        # the per-joint Float64 duplicates (for ros2 topic echo) are off the tick path: each costs as
+        # much as a joint's estimate
+        monitor = stamp_ns >= self._next_monitor_ns or stamp_ns < self._next_monitor_ns - monitor_ns
+        if monitor:
+            self._next_monitor_ns = stamp_ns + monitor_ns
         for k, (name, joint) in enumerate(self._joints.items()):
             est = joint.estimator.estimate(np.asarray(sample[name], dtype=float), np.asarray(angles[k]))
             fault = joint.persistence.confirm(int(est.fault))
@@ -264,7 +272,8 @@ class EstimatorNode(Node):
                 joint.last_good_nm = float(est.torque_nm)
             value = joint.last_good_nm
             efforts.append(value)
-            joint.publisher.publish(Float64(data=value))
+            if monitor:
+                joint.publisher.publish(Float64(data=value))
         out.effort = efforts
         self._estimates_pub.publish(out)
         self._published += 1

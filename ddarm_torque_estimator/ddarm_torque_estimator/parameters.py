@@ -37,6 +37,9 @@ class EstimatorParameters:
     qos_depth: int = declared(100, "messages", "keep-last depth of every subscription and publisher", 1, 10000,
                               read_only=True)
     status_period_s: float = declared(0.1, "s", "period of /ddarm/estimator/status", 0.01, 10.0, read_only=True)
+    monitor_period_s: float = declared(0.01, "s", "period (of the estimates' stamps) of the per-joint Float64 "
+                                                  "torque_estimate, a duplicate for people (0: every estimate); "
+                                                  "/ddarm/torque_estimates carries every one", 0.0, 10.0)
 
     def validate(self) -> str | None:
         if not self.joints:

@@ -161,7 +161,8 @@ def test_estimates_equal_the_core_and_the_known_torque(ros_domain, listener, cal
     # load (TORQUE_ESTIMATOR.md §3), worst near zero torque where the dead band sits: 3 Nm = 5 % of 60 Nm.
     assert worst < 3.0, f"worst error {worst:.2f} Nm"
     for i, j in enumerate(JOINTS):
-        ordered = [got[k].effort[i] for k in range(ticks)]
+        # the Float64 duplicate every monitor_period_s (10 ms of stamps; the stream is 1 kHz): ticks 0, 10, ...
+        ordered = [got[k].effort[i] for k in range(0, ticks, 10)]
         assert listener.per_joint[j] == ordered, f"/ddarm/{j}/torque_estimate carries the same values in order"
     level, message, values = listener.last_status()["/ddarm/estimator"]
     assert level == DiagnosticStatus.OK and values["calibrated"] == "true", message
