@@ -30,7 +30,7 @@ setup(
             'calibrate = ddarm_tools.calibration.calibrate:main',
             'calibration_run = ddarm_tools.calibration.run:main',
             'sim_acceptance = ddarm_tools.calibration.sim_acceptance:main',
-            'composed_graph = ddarm_tools.composed:main',
+            'composed_graph = ddarm_tools.composed_node:main',
         ],
     },
 )
