@@ -72,7 +72,7 @@ def main() -> None:
     default = SimConfig()
     print(f"pybullet_raw_real_time_factor_at_0.2ms: {raw * default.physics_dt_s:.1f} x")
     rtf, per_tick = core_real_time_factor(default)
-    print(f"sim_core_real_time_factor: {rtf:.2f} x (0.2 ms physics, 1 kHz control; target 20 x)")
+    print(f"sim_core_real_time_factor: {rtf:.2f} x (0.2 ms physics, 1 kHz control; target 5 x)")
     print(f"sim_core_tick_cost: {per_tick * 1e6:.0f} us")
     print(f"sim_core_over_raw_pybullet: {rtf / (raw * default.physics_dt_s):.3f} ratio")
     coarse = SimConfig(physics_dt_s=1.0e-3, steps_per_tick=1)
