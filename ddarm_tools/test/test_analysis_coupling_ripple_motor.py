@@ -114,6 +114,29 @@ def test_tip_profile_of_a_base_rotation_matches_the_circle():
     assert profile.peak_tangential_acceleration_m_s2 < 0.9 * profile.peak_acceleration_m_s2
 
 
+def test_tip_ramp_acceleration_is_the_slope_of_the_speed_rise():
+    """Fig. 7-6's acceleration is the slope of the speed ramp: a trapezoidal base slew at alpha
+    rad/s² must give r·alpha, however sharp the transient at the ramp's ends (here a 5 ms
+    overshoot spike that the peak-acceleration figure picks up)."""
+    arm = load_arm("mit_3dof")
+    t = np.arange(0, 0.6, 1 / FS)
+    alpha, top = 80.0, 10.0                      # rad/s², rad/s: the ramp lasts 125 ms
+    rate = np.clip(alpha * (t - 0.05), 0.0, top)
+    rate = rate + np.where((t > 0.175) & (t < 0.180), 3.0, 0.0)     # a spike at the ramp's end
+    q1 = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) / FS)])
+    q = np.column_stack([q1 - 1.5, np.full_like(t, 1.0), np.full_like(t, -0.5)])
+    profile = tp.tip_profile(arm, t, q, smooth_s=0.02)
+    radius = profile.start_reach_m
+    # the 20-80 % window holds 75 ms of exact ramp; the cubic filter is exact on it away from the
+    # corners (10 ms either side), so 0.5 % covers the filter's reach into the corners
+    assert profile.ramp_acceleration_m_s2 == pytest.approx(radius * alpha, rel=5e-3)
+    assert 0.05 < profile.ramp_window_s[0] < profile.ramp_window_s[1] < 0.175     # inside the ramp
+    assert profile.peak_acceleration_m_s2 > 1.5 * profile.ramp_acceleration_m_s2
+    # no rise from rest within the record (a record that starts at full speed): no ramp, not a wrong one
+    moving = tp.tip_profile(arm, t[200:], q[200:], smooth_s=0.02)
+    assert moving.ramp_acceleration_m_s2 is None and moving.ramp_window_s is None
+
+
 def test_stiffness_of_a_known_joint_compliance():
     arm = load_arm("mit_3dof")
     q0 = np.array([0.3, 1.2, -0.4])

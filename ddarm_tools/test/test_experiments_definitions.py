@@ -75,12 +75,13 @@ def test_reproduction_table_verdicts_and_missing_rows(tmp_path):
     rows, missing = build_table({"yt.step.delay.pv": 90.0, "yt.step.delay.pva": 60.0},
                                 {"yt.step.delay.pva": "a model choice"}, tmp_path)
     verdicts = {r.seed.id: r.verdict for r in rows}
-    assert verdicts == {"yt.step.delay.pv": "within ±20 %", "yt.step.delay.pva": "outside ±20 %"}
+    # the PV delay is a fit row (±10 %), the PVA delay a validation row (±20 %): thesis_roles.yaml
+    assert verdicts == {"yt.step.delay.pv": "within ±10 %", "yt.step.delay.pva": "outside ±20 %"}
     assert "yt.km" in missing
     text = (tmp_path / "thesis.md").read_text()
     assert "a model choice" in text and "Not measured" in text
     header = (tmp_path / "thesis.csv").read_text().splitlines()[0]
-    assert header == "quantity,unit,seed_value,ours,error_pct,verdict,source"
+    assert header == "quantity,unit,seed_value,ours,error_pct,error_db,role,verdict,source"
 
 
 def test_unbalanced_rows_are_shown_beside_the_decoupled_ones(tmp_path):

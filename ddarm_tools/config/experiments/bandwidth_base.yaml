@@ -1,8 +1,9 @@
 name: bandwidth_base
 description: >
-  Closed-loop position frequency response of joint1 (PV law) from a 0.5 rad chirp, 0.2 to 12 Hz,
-  the other joints holding. The thesis measured at ~90° amplitude; 0.5 rad keeps the sweep inside
-  the joint range. -3 dB bandwidth from the median of the lowest decade.
+  Closed-loop position frequency response of joint1 (PV law) from a 0.785 rad (45°) chirp, 0.2 to
+  12 Hz, the other joints holding: "about 90 degrees span" as the thesis measured (§7.3.2), so
+  the sweep reaches the drive's current limit as the thesis's did. -3 dB bandwidth from the median
+  of the lowest decade.
 source: "YT §7.3.2"
 duration_s: 20.0
 short_duration_s: 6.0
@@ -11,7 +12,7 @@ servos:
   joint1: {mode: position, reference_source: commander}
   joint2: {mode: hold, reference_source: topic}
   joint3: {mode: hold, reference_source: topic}
-commander: {profile: chirp, start: immediate, amplitude: [0.5, 0.0, 0.0], f0_hz: 0.2, f1_hz: 12.0, duration_s: 20.0}
+commander: {profile: chirp, start: immediate, amplitude: [0.785, 0.0, 0.0], f0_hz: 0.2, f1_hz: 12.0, duration_s: 20.0}
 analyses:
   - {command: frequency, args: [--joint, joint1]}
 rows:

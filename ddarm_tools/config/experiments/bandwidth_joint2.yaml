@@ -1,17 +1,18 @@
 name: bandwidth_joint2
 description: >
-  Closed-loop position frequency response of joint2 (PV law) from a 0.5 rad chirp, 0.2 to 12 Hz,
-  the other joints holding. The thesis measured at ~90° amplitude; 0.5 rad keeps the sweep inside
-  the joint range. -3 dB bandwidth from the median of the lowest decade.
+  Closed-loop position frequency response of joint2 (PV law) from a 0.785 rad (45°) chirp, 0.2 to
+  12 Hz, the other joints holding: "about 90 degrees span" as the thesis measured on "the other
+  motors" (§7.3.2). The forearm holds at 0° so that the relative angle (-90° at the centre) stays
+  inside its range with a 2 dB resonant rise. -3 dB bandwidth from the median of the lowest decade.
 source: "YT §7.3.2"
 duration_s: 20.0
 short_duration_s: 6.0
-sim: {arm: mit_3dof, initial_positions_deg: [0.0, 90.0, -10.0]}
+sim: {arm: mit_3dof, initial_positions_deg: [0.0, 90.0, 0.0]}
 servos:
   joint1: {mode: hold, reference_source: topic}
   joint2: {mode: position, reference_source: commander}
   joint3: {mode: hold, reference_source: topic}
-commander: {profile: chirp, start: immediate, amplitude: [0.0, 0.5, 0.0], f0_hz: 0.2, f1_hz: 12.0, duration_s: 20.0}
+commander: {profile: chirp, start: immediate, amplitude: [0.0, 0.785, 0.0], f0_hz: 0.2, f1_hz: 12.0, duration_s: 20.0}
 analyses:
   - {command: frequency, args: [--joint, joint2]}
 rows:

@@ -379,10 +379,14 @@ def run_tip_profile(ctx: Context, report: Report, arm, positions: str, smooth_s:
         ["peak tip speed", f"{profile.peak_speed_m_s:.3f} m/s at {profile.peak_speed_time_s:.3f} s"],
         ["peak tip acceleration", f"{profile.peak_acceleration_m_s2:.2f} m/s² ({profile.peak_acceleration_g:.2f} G) "
                                   f"at {profile.peak_acceleration_time_s:.3f} s"],
-        ["peak tangential acceleration", f"{profile.peak_tangential_acceleration_m_s2:.2f} m/s² (along the path; "
-                                         "compared with the thesis, whose 52 m/s² excludes the centripetal part)"]])
-    thesis_table(report, [("yt.tip.speed", profile.peak_speed_m_s),
-                          ("yt.tip.accel", profile.peak_tangential_acceleration_m_s2)])
+        ["peak tangential acceleration", f"{profile.peak_tangential_acceleration_m_s2:.2f} m/s² (along the path)"],
+        ["speed-ramp acceleration",
+         "none: the tip speed does not rise from rest to its peak within the record"
+         if profile.ramp_window_s is None else
+         f"{profile.ramp_acceleration_m_s2:.2f} m/s² (slope of the tip speed from {profile.ramp_window_s[0]:.3f} "
+         f"to {profile.ramp_window_s[1]:.3f} s; fig. 7-6's measure, compared with the thesis)"]])
+    thesis_table(report, [("yt.tip.speed", profile.peak_speed_m_s)] +
+                 ([] if profile.ramp_acceleration_m_s2 is None else [("yt.tip.accel", profile.ramp_acceleration_m_s2)]))
     fig, axes = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True)
     axes[0].set_title(f"Tip velocity and acceleration, {arm.name} (fig. 7-6)")
     axes[0].plot(profile.time_s, profile.speed_m_s)

@@ -5,6 +5,10 @@
   differentiating a 16-bit resolver twice at 1 kHz without smoothing gives ~100 m/s² of noise.
   Peaks are searched away from the first and last half window, where the filter extrapolates
   (1 % error seen at a record edge).
+- **Ramp acceleration**: what fig. 7-6's acceleration is "determined by": the slope of the tip
+  speed's rise to its peak, a least-squares line through |v|(t) from where it last passes
+  ``RAMP_FROM`` of the peak to where it first passes ``RAMP_TO`` (the ramp's ends, where the
+  servo's transient bends it, are left out).
 - **Servo stiffness**: k = |F| / (d · F/|F|), N/mm, where d = FK(q_loaded) - FK(q_unloaded) is the
   tip displacement from the mean measured joint angles of a window before the force is applied
   and a window at the end of the loaded interval; the stiffness is along the force. One resolver
@@ -21,6 +25,8 @@ from .errors import AnalysisInputError
 from .signals import finite_signal, same_length, sample_rate_hz
 
 STANDARD_GRAVITY = 9.80665
+RAMP_FROM, RAMP_TO = 0.2, 0.8
+"""Fractions of the peak tip speed between which the speed ramp's slope is fitted."""
 
 
 @dataclass(frozen=True)
@@ -37,6 +43,11 @@ class TipProfile:
     peak_tangential_acceleration_m_s2: float = 0.0
     """Largest |d|v|/dt|: the acceleration along the path, without the centripetal part. The
     thesis's 52 m/s² at 12.48 rad/s can only be this one (ω²r alone is 117 m/s², SOURCES §3B-13)."""
+    ramp_acceleration_m_s2: float | None = None
+    """Slope of the tip speed's rise to its peak (module docstring), m/s²: fig. 7-6's measure;
+    None when the speed does not rise from below ``RAMP_FROM`` of its peak within the record."""
+    ramp_window_s: tuple[float, float] | None = None
+    """The times between which ``ramp_acceleration_m_s2`` was fitted."""
 
     @property
     def speed_m_s(self) -> np.ndarray:
@@ -82,11 +93,29 @@ def tip_profile(model, time_s, q, smooth_s: float = 0.02) -> TipProfile:
     moving = speed > 0.05 * speed.max() if speed.max() > 0 else np.zeros_like(speed, dtype=bool)
     tangential = np.where(moving, np.einsum("ij,ij->i", acceleration, velocity) / np.where(moving, speed, 1.0), 0.0)
     tangential_peak = float(np.max(np.abs(tangential[half:-half])))
+    ramp_slope, ramp_window = _ramp_slope(time_s, speed, kv)
     return TipProfile(time_s=time_s, position_m=position, velocity_m_s=velocity, acceleration_m_s2=acceleration,
                       peak_speed_m_s=float(speed[kv]), peak_speed_time_s=float(time_s[kv]),
                       peak_acceleration_m_s2=float(accel[ka]), peak_acceleration_time_s=float(time_s[ka]),
                       start_reach_m=float(np.hypot(position[0, 0], position[0, 1])),
-                      peak_tangential_acceleration_m_s2=tangential_peak)
+                      peak_tangential_acceleration_m_s2=tangential_peak,
+                      ramp_acceleration_m_s2=ramp_slope, ramp_window_s=ramp_window)
+
+
+def _ramp_slope(time_s: np.ndarray, speed: np.ndarray,
+                peak_index: int) -> tuple[float | None, tuple[float, float] | None]:
+    """Least-squares slope of the rise that leads to the speed's peak (module docstring), or
+    (None, None) when there is no such rise of at least 4 samples."""
+    peak = speed[peak_index]
+    below = np.flatnonzero(speed[:peak_index + 1] < RAMP_FROM * peak)
+    if peak <= 0.0 or below.size == 0:
+        return None, None
+    first = int(below[-1]) + 1
+    last = first + int(np.flatnonzero(speed[first:peak_index + 1] >= RAMP_TO * peak)[0])
+    if last - first < 3:
+        return None, None
+    slope = np.polyfit(time_s[first:last + 1], speed[first:last + 1], 1)[0]
+    return float(slope), (float(time_s[first]), float(time_s[last]))
 
 
 @dataclass(frozen=True)

@@ -34,9 +34,6 @@ class SeedValue:
     source: str
     seed_consistent: bool = True
     note: str = ""
-    tolerance_pct: float | None = None
-    """When set, reproduced means within this many percent of the seed (measured results of a
-    different machine: the thesis rows); otherwise within one unit of the printed last digit."""
 
 
 def load_seed_values(path: str | Path) -> list[SeedValue]:
@@ -66,10 +63,6 @@ def load_seed_values(path: str | Path) -> list[SeedValue]:
                 raise DesignInputError(f"{where}: {field} must be a finite number, got {number!r}")
         if value.resolution <= 0:
             raise DesignInputError(f"{where}: resolution must be > 0, got {value.resolution}")
-        if value.tolerance_pct is not None and (isinstance(value.tolerance_pct, bool) or
-                                                not isinstance(value.tolerance_pct, (int, float)) or
-                                                not 0 < value.tolerance_pct < 1000):
-            raise DesignInputError(f"{where}: tolerance_pct must be a number in (0, 1000), got {value.tolerance_pct!r}")
         if value.id in seen:
             raise DesignInputError(f"{where}: duplicate id {value.id!r}")
         seen.add(value.id)
@@ -91,8 +84,6 @@ class Comparison:
 
     @property
     def reproduced(self) -> bool:
-        if self.seed.tolerance_pct is not None:
-            return abs(self.error_pct) <= self.seed.tolerance_pct
         slack = self.seed.resolution + 1e-9 * abs(self.seed.seed_value)
         return abs(self.ours - self.seed.seed_value) <= slack
 
@@ -101,10 +92,10 @@ class Comparison:
         if self.failed:
             return "failed"
         if self.reproduced:
-            return "reproduced" if self.seed.tolerance_pct is None else f"within ±{self.seed.tolerance_pct:g} %"
+            return "reproduced"
         if not self.seed.seed_consistent:
             return "seed inconsistent"
-        return "MISMATCH" if self.seed.tolerance_pct is None else f"outside ±{self.seed.tolerance_pct:g} %"
+        return "MISMATCH"
 
 
 def compare(seeds: list[SeedValue], ours: Mapping[str, tuple[float, str]]) -> list[Comparison]:
@@ -115,7 +106,8 @@ def compare(seeds: list[SeedValue], ours: Mapping[str, tuple[float, str]]) -> li
     return [Comparison(s, float(ours[s.id][0]), ours[s.id][1]) for s in seeds]
 
 
-def _fmt(value: float) -> str:
+def format_value(value: float) -> str:
+    """A table cell for a value: 4 significant digits, or — for none."""
     if not math.isfinite(value):
         return "—"
     return f"{value:.4g}" if abs(value) < 1e4 else f"{value:.0f}"
@@ -130,25 +122,32 @@ def write_csv(rows: list[Comparison], path: Path) -> None:
         writer = csv.writer(handle)
         writer.writerow(CSV_COLUMNS)
         for r in rows:
-            writer.writerow([r.seed.quantity, r.seed.unit, repr(r.seed.seed_value), _fmt(r.ours),
+            writer.writerow([r.seed.quantity, r.seed.unit, repr(r.seed.seed_value), format_value(r.ours),
                              _pct(r.error_pct, ".2f"), r.verdict, r.seed.source])
 
 
-def markdown_table(rows: list[Comparison]) -> str:
-    lines = ["| quantity | unit | seed | ours | error % | verdict | source |",
-             "|---|---|---|---|---|---|---|"]
+def footnoted_table(header: list[str], rows: list[tuple[list[str], str]]) -> str:
+    """A Markdown table whose rows are (cells, note): a non-empty note becomes a numbered footnote
+    marked on the row's first cell."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     notes = []
-    for r in rows:
-        text = " ".join(t for t in (r.seed.note, r.note) if t)
-        mark = ""
-        if text:
-            notes.append(text)
-            mark = f" [{len(notes)}]"
-        lines.append(f"| {cell(r.seed.quantity)}{mark} | {r.seed.unit} | {r.seed.seed_value:g} | {_fmt(r.ours)} | "
-                     f"{_pct(r.error_pct, '+.2f')} | {r.verdict} | {r.seed.source} |")
+    for cells, note in rows:
+        first = cells[0]
+        if note:
+            notes.append(note)
+            first = f"{first} [{len(notes)}]"
+        lines.append("| " + " | ".join([first, *cells[1:]]) + " |")
     lines.append("")
     lines += [f"[{i}] {n}" for i, n in enumerate(notes, 1)]
     return "\n".join(lines) + "\n"
+
+
+def markdown_table(rows: list[Comparison]) -> str:
+    return footnoted_table(
+        ["quantity", "unit", "seed", "ours", "error %", "verdict", "source"],
+        [([cell(r.seed.quantity), r.seed.unit, f"{r.seed.seed_value:g}", format_value(r.ours),
+           _pct(r.error_pct, "+.2f"), r.verdict, r.seed.source], " ".join(t for t in (r.seed.note, r.note) if t))
+         for r in rows])
 
 
 def load_seed_inputs(path: str | Path) -> dict:

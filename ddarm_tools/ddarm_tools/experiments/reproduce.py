@@ -1,12 +1,16 @@
 """The thesis reproduction table: run every experiment, compare each row with the seed value.
 
 Seed values come from ``config/seed_values_analysis.yaml`` (one file citing the thesis section
-of each figure); a row is "within ±20 %" or "outside ±20 %", and every row outside the band
-carries a note in the report: a model choice or a seed inconsistency, never a per-row tuning.
+of each figure); each row's role (fit, validation, envelope, design target, seed inconsistent)
+and the acceptance of each role come from ``config/thesis_roles.yaml`` (``roles``), declared
+before any fit. Every row outside its band carries a note in the report: a model choice or a
+seed inconsistency, never a per-row tuning. The Table 7-II rows are also checked as the table
+states them: all at or below the envelope, and each 5 Hz row above its 0.5 Hz row.
 """
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import math
 import sys
@@ -15,10 +19,12 @@ from pathlib import Path
 import yaml
 
 from ddarm_tools.design.arms import tools_config_dir
-from ddarm_tools.design.seeds import Comparison, load_seed_values, markdown_table, write_csv
+from ddarm_tools.design.report import cell
+from ddarm_tools.design.seeds import Comparison, footnoted_table, format_value, load_seed_values
 
 from .definition import ExperimentError, list_experiments, load_experiment
 from .progress import ProgressReport
+from .roles import ROLES_FILE, ThesisRow, load_roles
 from .runner import run_experiment
 
 NOTES_FILE = "thesis_notes.yaml"
@@ -41,11 +47,43 @@ def with_derived_rows(ours: dict[str, float]) -> dict[str, float]:
     return {**ours, WORST_COUPLING: max(table)} if table and WORST_COUPLING not in ours else dict(ours)
 
 
+CSV_COLUMNS = ("quantity", "unit", "seed_value", "ours", "error_pct", "error_db", "role", "verdict", "source")
+
+
+def write_csv(rows: list[ThesisRow], path: Path) -> None:
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(CSV_COLUMNS)
+        for r in rows:
+            writer.writerow([r.seed.quantity, r.seed.unit, repr(r.seed.seed_value), format_value(r.ours),
+                             f"{r.error_pct:.2f}" if math.isfinite(r.error_pct) else "",
+                             f"{r.error_db:.2f}" if math.isfinite(r.error_db) else "",
+                             r.role.role, r.verdict, r.seed.source])
+
+
+def markdown_table(rows: list[ThesisRow]) -> str:
+    return footnoted_table(
+        ["quantity", "unit", "seed", "ours", "error", "role", "verdict", "source"],
+        [([cell(r.seed.quantity), r.seed.unit, f"{r.seed.seed_value:g}", format_value(r.ours), r.error_text,
+           r.role.role, r.verdict, r.seed.source], " ".join(t for t in (r.seed.note, r.note) if t)) for r in rows])
+
+
+def table_7_ii_checks(values: dict[str, float], envelope_db: float) -> dict[str, tuple[int, int]]:
+    """Table 7-II as the thesis states it, on one arm's rows (``yt.t72.*`` id -> dB): how many rows
+    are at or below the envelope, and at how many configurations the 5 Hz coupling is above the
+    0.5 Hz one (the table's trend), each as (count, out of)."""
+    rows = {k: v for k, v in values.items() if k.startswith(TABLE_7_II_PREFIX)}
+    pairs = [(rows[k], rows[k[:-len("0p5hz")] + "5hz"]) for k in rows
+             if k.endswith(".0p5hz") and k[:-len("0p5hz")] + "5hz" in rows]
+    return {"envelope": (sum(v <= envelope_db for v in rows.values()), len(rows)),
+            "trend": (sum(fast > slow for slow, fast in pairs), len(pairs))}
+
+
 def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
-                failed: dict[str, str] | None = None) -> tuple[list[Comparison], list[str]]:
-    """Write thesis.csv and thesis.md; returns the comparisons and the seed rows not measured.
-    ``failed`` maps the rows of experiments that failed to the reason: they are rows of the table,
-    verdict ``failed``, with the reason as their note."""
+                failed: dict[str, str] | None = None) -> tuple[list[ThesisRow], list[str]]:
+    """Write thesis.csv and thesis.md; returns the rows judged by their roles and the seed rows not
+    measured. ``failed`` maps the rows of experiments that failed to the reason: they are rows of
+    the table, verdict ``failed``, with the reason as their note."""
     ours = with_derived_rows(ours)
     failed = failed or {}
     if any(row.startswith(TABLE_7_II_PREFIX) and not row.endswith(VARIANT_SUFFIX) for row in failed):
@@ -53,15 +91,36 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
         ours.pop(WORST_COUPLING, None)
         failed = {**failed, WORST_COUPLING: "a Table 7-II experiment it is the maximum of failed"}
     seeds = load_seed_values(seed_file())
-    rows = [Comparison(s, ours[s.id], notes.get(s.id, "")) if s.id in ours else
-            Comparison(s, math.nan, failed[s.id], failed=True)
+    roles, acceptance = load_roles(tools_config_dir() / ROLES_FILE, [s.id for s in seeds])
+    rows = [ThesisRow(Comparison(s, ours[s.id], notes.get(s.id, "")) if s.id in ours else
+                      Comparison(s, math.nan, failed[s.id], failed=True), roles[s.id], acceptance)
             for s in seeds if s.id in ours or s.id in failed]
     missing = [s.id for s in seeds if s.id not in ours and s.id not in failed]
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(rows, out_dir / "thesis.csv")
+    counts = {role: sum(r.role.role == role for r in rows) for role in ("fit", "validation")}
+    met = {role: sum(bool(r.met) for r in rows if r.role.role == role) for role in counts}
     text = ["# Thesis chapter 7: seed vs ours", "",
-            f"Seed values: `{seed_file().name}` (thesis section per row). Every value below comes from a "
-            "simulated run (`scripts/reproduce_thesis.sh`); nothing is tuned per row.", "", markdown_table(rows)]
+            f"Seed values: `{seed_file().name}` (thesis section per row); roles and their acceptance: "
+            f"`{ROLES_FILE}` (fit ±{acceptance.fit_pct:g} %, validation ±{acceptance.validation_pct:g} %, "
+            f"rows in dB ±{acceptance.db:g} dB), declared before any fit. Every value below comes from a "
+            "simulated run (`scripts/reproduce_thesis.sh`); nothing is tuned per row.", "",
+            f"Fit rows within their band: {met['fit']} of {counts['fit']}; validation rows: "
+            f"{met['validation']} of {counts['validation']}.", "", markdown_table(rows)]
+    envelope = roles[WORST_COUPLING].at_most
+    decoupled = {k: v for k, v in ours.items() if not k.endswith(VARIANT_SUFFIX)}
+    unbalanced = {k[:-len(VARIANT_SUFFIX)]: v for k, v in ours.items() if k.endswith(VARIANT_SUFFIX)}
+    thesis = {s.id: s.seed_value for s in seeds}
+    checks = [(name, table_7_ii_checks(values, envelope)) for name, values in
+              (("thesis", thesis), ("decoupled (mit_3dof)", decoupled), ("unbalanced", unbalanced))]
+    checks = [(name, c) for name, c in checks if c["envelope"][1]]
+    if len(checks) > 1:
+        text += ["", "## Table 7-II as the thesis states it", "",
+                 f"Envelope: rows at or below {envelope:g} dB. Trend: configurations (same axes and angle) "
+                 "whose 5 Hz coupling is above their 0.5 Hz one.", "",
+                 "| rows of | within the envelope | 5 Hz above 0.5 Hz |", "|---|---|---|"]
+        text += [f"| {name} | {c['envelope'][0]} of {c['envelope'][1]} | {c['trend'][0]} of {c['trend'][1]} |"
+                 for name, c in checks]
     variants = [r for r in rows if r.seed.id + VARIANT_SUFFIX in ours]
     if variants:
         text += ["", "## The same Table 7-II tests on the unbalanced arm (`mit_3dof_unbalanced`)", "",
@@ -147,9 +206,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ExperimentError, RuntimeError, FileNotFoundError, TimeoutError) as exc:
         print(f"ddarm_tools reproduce-thesis: error: {exc}", file=sys.stderr)
         return 2
-    print(f"{'quantity':58s} {'seed':>9s} {'ours':>9s} {'error %':>8s}  verdict")
+    print(f"{'quantity':58s} {'seed':>9s} {'ours':>9s} {'error':>9s}  {'role':12s} verdict")
     for r in rows:
-        print(f"{r.seed.quantity[:58]:58s} {r.seed.seed_value:9.4g} {r.ours:9.4g} {r.error_pct:+8.1f}  {r.verdict}")
+        print(f"{r.seed.quantity[:58]:58s} {r.seed.seed_value:9.4g} {r.ours:9.4g} {r.error_text:>9s}  "
+              f"{r.role.role:12s} {r.verdict}")
     if missing:
         print(f"not measured: {', '.join(missing)}")
     print(f"table: {args.out / 'reproduction' / 'thesis.md'}")
