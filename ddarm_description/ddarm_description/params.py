@@ -59,6 +59,12 @@ class JointParams:
     motor_constant_nm_per_sqrt_w: float | None = None
     motor_lateral_m: float = 0.0
     motor_height_m: float = 0.0
+    coulomb_friction_nm: float = 0.0
+    """Dry friction at the joint (Nm): the torque it takes to move it, opposing its motion and,
+    at rest, any smaller torque (stiction). 0 in the ideal sets; an imperfection of the real arm
+    (issue 14: to be identified)."""
+    viscous_friction_nm_s_per_rad: float = 0.0
+    """Viscous friction at the joint (Nm s/rad), opposing the joint rate; 0 in the ideal sets."""
 
 
 @dataclass(frozen=True)
@@ -136,14 +142,16 @@ def _link(name: str, f: Fields, kind: str) -> LinkParams | BaseParams:
 
 def _joint(name: str, f: Fields) -> JointParams:
     f.unknown_keys({"lower_deg", "upper_deg", "motor", "motor_constant_nm_per_sqrt_w",
-                    "motor_lateral_m", "motor_height_m"})
+                    "motor_lateral_m", "motor_height_m", "coulomb_friction_nm", "viscous_friction_nm_s_per_rad"})
     lower, upper = f.number("lower_deg"), f.number("upper_deg")
     if not lower < upper:
         raise f.error("upper_deg", f"must exceed lower_deg ({lower})")
     motor = f.string("motor", None) if f.has("motor") else None
     km = f.number("motor_constant_nm_per_sqrt_w", positive=True) if f.has("motor_constant_nm_per_sqrt_w") else None
     return JointParams(name, math.radians(lower), math.radians(upper), motor, km,
-                       f.number("motor_lateral_m", 0.0), f.number("motor_height_m", 0.0))
+                       f.number("motor_lateral_m", 0.0), f.number("motor_height_m", 0.0),
+                       f.number("coulomb_friction_nm", 0.0, nonnegative=True),
+                       f.number("viscous_friction_nm_s_per_rad", 0.0, nonnegative=True))
 
 
 def arm_parameters_from_dict(data: dict, source: str = "<dict>") -> ArmParameters:

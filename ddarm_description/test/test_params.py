@@ -146,3 +146,24 @@ def test_top_level_not_mapping(tmp_path):
 def test_base_yaw_needs_vertical_plane(tmp_path, mit_data):
     mit_data["plane"] = "horizontal"
     _expect(tmp_path, mit_data, "base_yaw", "vertical plane")
+
+
+def test_joint_friction_is_zero_in_the_ideal_sets_and_read_when_given(tmp_path, mit_data):
+    assert all(j.coulomb_friction_nm == 0.0 and j.viscous_friction_nm_s_per_rad == 0.0
+               for j in load_arm_parameters("mit_3dof").joints)
+    mit_data["joints"]["joint2"].update(coulomb_friction_nm=1.5, viscous_friction_nm_s_per_rad=0.4)
+    path = tmp_path / "friction.yaml"
+    path.write_text(yaml.safe_dump(mit_data))
+    joint2 = load_arm_parameters(path).joints[1]
+    assert (joint2.coulomb_friction_nm, joint2.viscous_friction_nm_s_per_rad) == (1.5, 0.4)
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("coulomb_friction_nm", -0.1, "must be >= 0"),
+    ("viscous_friction_nm_s_per_rad", float("nan"), "must be finite"),
+    ("coulomb_friction_nm", float("inf"), "must be finite"),
+    ("viscous_friction_nm_s_per_rad", "high", "must be a number"),
+])
+def test_bad_joint_friction(tmp_path, mit_data, key, value, message):
+    mit_data["joints"]["joint1"][key] = value
+    _expect(tmp_path, mit_data, f"joints.joint1.{key}", message)

@@ -163,6 +163,16 @@ class Mechanism:
         self._lower, self._upper = self.arm.lower.tolist(), self.arm.upper.tolist()
         self._elbow = self._joint_index.get("elbow")
         self._torque_joints = self.actuated + ([self._elbow] if self._elbow is not None else [])
+        # Dry friction as PyBullet's joint motor at zero target speed with the friction torque as
+        # its force limit: the solver then holds a joint at rest against any smaller torque
+        # (stiction) and opposes motion with exactly that torque, which a torque formula cannot at
+        # a 0.2 ms step without chattering. The fixture uses the same motor (set_locked).
+        self._coulomb = [j.coulomb_friction_nm for j in self.arm.params.joints]
+        self._viscous = [j.viscous_friction_nm_s_per_rad for j in self.arm.params.joints]
+        self._has_viscous = any(self._viscous)
+        pybullet.setJointMotorControlArray(self.body, self.actuated, pybullet.VELOCITY_CONTROL,
+                                           targetVelocities=[0.0] * self.arm.n, forces=self._coulomb,
+                                           physicsClientId=c)
         self._q, self._qd = (v.tolist() for v in self.state())
 
     def _in_com_frame(self, link: int, xyz) -> list[float]:
@@ -245,16 +255,18 @@ class Mechanism:
         self._locked[joint] = locked
         pybullet.setJointMotorControl2(self.body, self.actuated[joint], pybullet.VELOCITY_CONTROL,
                                        targetVelocity=float(velocity_rad_s) if locked else 0.0,
-                                       force=self.config.fixture_max_torque_nm if locked else 0.0,
+                                       force=self.config.fixture_max_torque_nm if locked else self._coulomb[joint],
                                        physicsClientId=self.client)
 
     def step(self, joint_torques, tip_force_n=None) -> tuple[list[float], list[float]]:
-        """Advance one physics step with motor torques (Nm) on the actuated joints (end-stop
-        torques are added here) and an optional force (N, world frame) at the tip.
+        """Advance one physics step with motor torques (Nm) on the actuated joints (end-stop and
+        joint-friction torques are added here) and an optional force (N, world frame) at the tip.
         Returns the joint positions (rad) and velocities (rad/s) after the step, as lists: this
         is the inner loop, where numpy's per-call cost on 3-vectors dominates."""
         q, qd = self._q, self._qd
         torques = [float(a) + b for a, b in zip(joint_torques, self.stop_torques(q, qd))]
+        if self._has_viscous:
+            torques = [t - v * rate for t, v, rate in zip(torques, self._viscous, qd)]
         if self._elbow is not None:
             torques.append(self.elbow_stop_torque(q, qd))
         pybullet.setJointMotorControlArray(self.body, self._torque_joints, pybullet.TORQUE_CONTROL,

@@ -255,3 +255,54 @@ def test_bad_inputs_rejected(arm, mechanism):
     for bad in (-1e-9, float("nan")):
         with pytest.raises(ValueError, match="solver_residual_threshold"):
             Mechanism(arm, MechanismConfig(solver_residual_threshold=bad))
+
+
+def _arm_with_friction(coulomb_nm, viscous_nm_s):
+    import dataclasses
+
+    from ddarm_description import ArmModel, load_arm_parameters
+    params = load_arm_parameters("mit_3dof")
+    joints = tuple(dataclasses.replace(j, coulomb_friction_nm=c, viscous_friction_nm_s_per_rad=v)
+                   for j, c, v in zip(params.joints, coulomb_nm, viscous_nm_s))
+    return ArmModel.from_params(dataclasses.replace(params, joints=joints))
+
+
+def test_coulomb_friction_holds_below_and_opposes_above_its_torque():
+    """Base joint (vertical axis, no gravity torque on it) with 10 Nm of dry friction: 8 Nm does
+    not move it (stiction); 60 Nm accelerates it at (60 - 10)/h11 within 2 %, as the frictionless
+    acceptance above; the other joints held by their own friction against nothing."""
+    arm = _arm_with_friction([10.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    q = np.radians([0, 90, -10])
+    with Mechanism(arm) as m:
+        m.reset(q)
+        for _ in range(50):
+            _, qd = m.step([8.0, 0.0, 0.0])
+        assert abs(qd[0]) < 1e-6, f"8 Nm against 10 Nm of stiction moved the base at {qd[0]} rad/s"
+        m.reset(q)
+        for _ in range(5):
+            _, qd = m.step([60.0, 0.0, 0.0])
+    h = arm.inertia_matrix(q)
+    expected = np.linalg.solve(h, np.array([60.0 - 10.0, 0.0, 0.0]) - arm.gravity_torque(q))
+    measured = np.asarray(qd) / (5 * 2e-4)
+    assert measured[0] == pytest.approx(expected[0], rel=0.02)
+
+
+def test_viscous_friction_decays_a_spinning_joint_at_b_over_h():
+    """Base spinning at 2 rad/s with no torque and 5 Nm s/rad: q̇ decays as exp(-b t / h11);
+    joints 2 and 3 locked by the fixture, so that h11 stays that of the start (free, they fall
+    and the base's rate changes by 0.6 % in 0.2 s with no friction at all); 0.2 s, within 0.2 %."""
+    q = np.radians([0, 90, -10])
+
+    def spin(arm):
+        with Mechanism(arm) as m:
+            m.reset(q, [2.0, 0.0, 0.0])
+            m.set_locked(1, True)
+            m.set_locked(2, True)
+            for _ in range(1000):
+                _, qd = m.step([0.0, 0.0, 0.0])
+        return qd[0]
+
+    arm = _arm_with_friction([0.0, 0.0, 0.0], [5.0, 0.0, 0.0])
+    h11 = arm.inertia_matrix(q)[0, 0]
+    assert spin(arm) == pytest.approx(2.0 * math.exp(-5.0 * 0.2 / h11), rel=2e-3)
+    assert spin(load_arm("mit_3dof")) == pytest.approx(2.0, rel=1e-4), "the ideal set: no decay"
