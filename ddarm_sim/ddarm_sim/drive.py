@@ -11,7 +11,11 @@ The state of a joint is the stationary-frame current phasor ``X`` and the zero-s
 linear and, with the speed constant over a physics step, are integrated *exactly* in the rotor
 frame with one complex exponential (no substeps, no loop over phases). When a phase can reach the
 rail, or an open bridge still carries current, that joint's phases are integrated in substeps, each
-with the exact exponential of the regime (loop closed / at the rail) the phase is in.
+with the exact exponential of the regime (loop closed / at the rail) the phase is in. A disabled
+bridge either opens (the phases freewheel through the diodes until their current is 0) or, with
+``shorted``, closes its low side on every phase (dynamic braking: ``L di_p/dt = -r i_p - e_p``,
+a drag torque of ``(3/2) K² ω r / (r² + (ω_e L)²)`` at constant speed), one of the things "the
+other motors are not servoing" may have meant in Table 7-II (issue 14).
 
 The exact path is scalar Python complex arithmetic per joint: on 3 joints it measured 4-6x cheaper
 than the same algebra on 3-element numpy arrays, whose per-call overhead dominates.
@@ -122,7 +126,8 @@ class _JointDrive:
                  "brake_k", "brake_c", "brake_hold", "dt", "n_sub", "t_edges", "t_mid",
                  "r", "lam", "i0_decay", "sub_decay_loop", "sub_decay_rail",
                  "x", "i0", "power_sum_w", "enabled", "faults", "on", "limit", "derate",
-                 "temperature_c", "has_current", "brake_anchor", "brake_fresh", "brake_release")
+                 "temperature_c", "has_current", "brake_anchor", "brake_fresh", "brake_release", "shorted",
+                 "braking")
 
     def __init__(self, cfg: JointDriveConfig, dt: float, n_sub: int):
         m = cfg.model
@@ -173,6 +178,7 @@ class _JointDrive:
         self.brake_anchor = 0.0
         self.brake_fresh = True
         self.brake_release = False
+        self.shorted = False
         self.set_temperature(self.ambient_c)
 
     def set_temperature(self, t: float) -> None:
@@ -199,6 +205,8 @@ class _JointDrive:
 
     def refresh(self) -> None:
         self.on = self.enabled and self.faults == DriveFault.NONE
+        # a fault opens the bridge whatever it was told: no dynamic braking then
+        self.braking = self.shorted and not self.on and self.faults == DriveFault.NONE
         self.limit = self.i_inst * self.derate if self.on else 0.0
         if self.brake_open:
             self.brake_fresh = True           # a released brake grips wherever it next engages
@@ -221,7 +229,7 @@ class _JointDrive:
             ripple += amp * math.cos(order * mid + phase)
         emf = self.k_phase * speed * ripple
         brake = 0.0 if self.brake_open else self._brake(angle, speed)
-        if not (self.on or self.has_current):
+        if not (self.on or self.has_current or self.braking):
             return 0.0, brake
         lsb = self.lsb
         if self.on:
@@ -268,6 +276,7 @@ class _JointDrive:
         ka_ki = self.ka_ki
         loop_r = r + ka_ki
         on = self.on
+        braking = self.braking
         lsb = self.lsb
         i = self.phase_currents().tolist()
         edges = [(angle + speed * t) / lsb for t in self.t_edges]
@@ -292,6 +301,10 @@ class _JointDrive:
                     else:
                         ss, decay = (ref - e) / loop_r, dl
                     new = ss + (ip - ss) * decay
+                elif braking:
+                    # every phase shorted through the low side: no voltage on the winding
+                    ss = -e / r
+                    new = ss + (ip - ss) * dr
                 else:
                     # an open bridge freewheels through its diodes: -V_bus on the winding until i = 0
                     ss = (math.copysign(v_bus, -ip) - e) / r
@@ -370,6 +383,16 @@ class DriveBank:
             raise ValueError(f"expected {self._n} enable flags, got shape {e.shape}")
         for j, flag in zip(self._joints, e.tolist()):
             j.enabled = flag
+            j.refresh()
+
+    def set_shorted(self, shorted: Sequence[bool] | np.ndarray) -> None:
+        """While a joint's bridge is disabled, short its windings (dynamic braking) instead of
+        opening them; a fault opens the bridge regardless."""
+        s = np.asarray(shorted, dtype=bool)
+        if s.shape != (self._n,):
+            raise ValueError(f"expected {self._n} shorted-winding flags, got shape {s.shape}")
+        for j, flag in zip(self._joints, s.tolist()):
+            j.shorted = flag
             j.refresh()
 
     def set_brake_released(self, released: Sequence[bool] | np.ndarray) -> None:

@@ -53,8 +53,12 @@ class SimNodeParameters:
                                                         "tick)")
     expected_joints: tuple[str, ...] = declared(JOINTS, "", "joints whose stamped commands lockstep waits for",
                                                 choices=JOINTS)
-    passive_joints: tuple[str, ...] = declared((), "", "joints not servoed: bridge open, brake released",
+    passive_joints: tuple[str, ...] = declared((), "", "joints not servoed: bridge disabled, brake released",
                                                choices=JOINTS)
+    passive_windings: str = declared("open", "", "windings of the passive joints: open (the current freewheels "
+                                                 "out, then no torque) or shorted (every phase closed through the "
+                                                 "bridge's low side: dynamic braking, a drag that grows with "
+                                                 "speed)", choices=("open", "shorted"))
     locked_joints: tuple[str, ...] = declared((), "", "joints held by the calibration fixture", choices=JOINTS)
     fixture_velocity_deg_s: tuple[float, ...] = declared((0.0, 0.0, 0.0), "deg/s", "speed at which the "
                                                          "fixture turns each locked joint (a dynamometer: "

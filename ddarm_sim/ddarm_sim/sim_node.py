@@ -100,7 +100,7 @@ class SimNode(Node):
     def _apply(self, new: SimNodeParameters) -> str | None:
         mask = lambda names: [j in names for j in JOINTS]  # noqa: E731
         try:
-            self.sim.set_passive(mask(new.passive_joints))
+            self.sim.set_passive(mask(new.passive_joints), shorted=new.passive_windings == "shorted")
             self.sim.set_locked(mask(new.locked_joints), np.radians(new.fixture_velocity_deg_s))
             self._set_load(new, self.sim.time_s >= new.load_start_s)
         except ValueError as exc:

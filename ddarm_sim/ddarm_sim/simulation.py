@@ -97,6 +97,7 @@ class Simulation:
         self._external_torque = np.zeros(n)
         self._tip_force: np.ndarray | None = None
         self._passive = np.zeros(n, dtype=bool)
+        self._shorted = False
         self._enabled = np.ones(n, dtype=bool)
         self._brake_release = np.zeros(n, dtype=bool)
         self.reset()
@@ -151,6 +152,7 @@ class Simulation:
         # a passive joint is "not servoed" as in the coupling test: bridge open, brake released
         self.drives.set_enabled(self._enabled & ~self._passive)
         self.drives.set_brake_released(self._brake_release | self._passive)
+        self.drives.set_shorted(self._passive & self._shorted)
         self._sample = None
 
     def set_enabled(self, enabled) -> None:
@@ -161,8 +163,11 @@ class Simulation:
         self._brake_release = self._mask(released, "brake released")
         self._apply_drive_flags()
 
-    def set_passive(self, passive) -> None:
+    def set_passive(self, passive, shorted: bool = False) -> None:
+        """Joints not servoed: bridge disabled, brake released; their windings open (the default:
+        no current once it has freewheeled out) or ``shorted`` (dynamic braking, drive.py)."""
         self._passive = self._mask(passive, "passive")
+        self._shorted = bool(shorted)
         self._apply_drive_flags()
 
     @property

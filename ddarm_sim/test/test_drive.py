@@ -411,3 +411,73 @@ def test_manual_brake_release_frees_a_disabled_joint_but_not_a_faulted_one():
     assert bank.step([0.0], [0.0], [0.5]).brake_torque_nm[0] == 0.0
     bank.step([float("nan")], [0.0], [0.5])            # latches INVALID_REQUEST
     assert bank.status().brake_engaged == (True,)      # a fault applies the brake despite the release
+
+
+def test_shorted_windings_drag_as_the_winding_circuit_says():
+    """Dynamic braking: a disabled bridge with its windings shorted, the rotor turned slowly
+    (0.5 rad/s). Once the L/r transient has died (10 time constants), every phase carries
+    -e_p/(r + jω_e L), so the drag is (3/2) K² k(θ)² ω r / (r² + (ω_e L)²), k(θ) the ripple at
+    the step's mid angle: 1 % (at this speed the ripple barely changes over the current's lag).
+    The open bridge, the default, drags nothing once its current has freewheeled out."""
+    model = CAT.drive("bl25")
+    _, r, l, k_phase, _ = loop_constants(model)
+    speed = 0.5
+    w_e = model.motor.pole_pairs * speed
+    b = bank(JointDriveConfig(model), enabled=False)
+    b.set_brake_released([True])
+    b.set_shorted([True])
+    angle = 0.2
+    steps = int(10 * l / r / DT) + 1
+    for _ in range(steps):
+        torque = b.step([0.0], [angle], [speed]).motor_torque_nm[0]
+        angle += speed * DT
+    mid = angle - 0.5 * speed * DT
+    ripple = 1 + sum(h.amplitude * math.cos(h.per_revolution * mid + h.phase_rad) for h in model.motor.torque_ripple)
+    expected = -1.5 * k_phase ** 2 * ripple ** 2 * speed * r / (r ** 2 + (w_e * l) ** 2)
+    assert torque == pytest.approx(expected, rel=0.01)
+    b.set_shorted([False])
+    for _ in range(steps):
+        torque = b.step([0.0], [angle], [speed]).motor_torque_nm[0]
+        angle += speed * DT
+    assert torque == 0.0
+
+
+@pytest.mark.parametrize("speed_fraction", [0.1, 0.45])
+def test_shorted_windings_match_a_fine_ode_reference(speed_fraction):
+    """At speed the ripple changes faster than the current follows, so the closed form above no
+    longer holds: the phase currents against an independent fine solution of L di_p/dt = -r i_p -
+    e_p(t) from rest, within one ADC count (16 mA), as the driven bridge's test."""
+    model = CAT.drive("bl25")
+    _, r, l, k_phase, _ = loop_constants(model)
+    speed = speed_fraction * model.amplifier.bus_voltage_v / model.kb_v_s_per_rad
+    pp = PhaseSequence.REVERSED.sign * model.motor.pole_pairs
+    harm = model.motor.torque_ripple
+    angle0 = 0.1
+
+    def rhs(t, i):
+        th = angle0 + speed * t
+        ripple = 1 + sum(h.amplitude * math.cos(h.per_revolution * th + h.phase_rad) for h in harm)
+        return (-r * i - k_phase * speed * ripple * np.sin(pp * th + PHASE_ANGLES_RAD)) / l
+
+    steps = 60
+    want = solve_ivp(rhs, (0.0, steps * DT), np.zeros(3), t_eval=DT * np.arange(1, steps + 1), max_step=1e-6,
+                     rtol=1e-9, atol=1e-9).y.T
+    b = bank(JointDriveConfig(model), enabled=False)
+    b.set_shorted([True])
+    got = []
+    for k in range(steps):
+        b.step([0.0], [angle0 + speed * k * DT], [speed])
+        got.append(b.phase_currents_a()[0])
+    assert np.abs(want).max() > 20 * ADC_LSB_A, "the test must see a braking current"
+    assert np.abs(np.array(got) - want).max() < ADC_LSB_A
+
+
+def test_a_fault_opens_a_shorted_bridge():
+    b = bank(JointDriveConfig(CAT.drive("bl25")), enabled=False)
+    b.set_shorted([True])
+    b.step([float("nan")], [0.0], [1.0])               # latches INVALID_REQUEST
+    for _ in range(50):
+        torque = b.step([0.0], [0.0], [1.0]).motor_torque_nm[0]
+    assert torque == 0.0 and b.status().brake_engaged == (True,)
+    with pytest.raises(ValueError, match="shorted-winding flags"):
+        b.set_shorted([True, False])

@@ -32,10 +32,11 @@ def domain():
     d.close()
 
 
-def _lockstep_run(domain, tmp_path, name, ticks=400, **sim_params):
+def _lockstep_run(domain, tmp_path, name, ticks=400, joints=("joint1", "joint2", "joint3"), **sim_params):
     out = tmp_path / f"{name}.npy"
     sim = start(sim_command(duration_s=ticks / 1000.0, **sim_params), domain.env(), tmp_path / f"{name}_sim.log")
-    responder = start(responder_command(out, duration_ticks=ticks), domain.env(), tmp_path / f"{name}_resp.log")
+    responder = start(responder_command(out, joints, duration_ticks=ticks), domain.env(),
+                      tmp_path / f"{name}_resp.log")
     assert wait_exit(sim, 120) == 0, (tmp_path / f"{name}_sim.log").read_text()
     wait_exit(responder, 30)
     return np.load(out), (tmp_path / f"{name}_sim.log").read_text()
@@ -66,6 +67,20 @@ def test_turning_fixture_parameter(domain, tmp_path):
     moved = np.degrees(q[-1, 1:4] - q[0, 1:4])
     assert moved[1] == pytest.approx(5.0 * 0.299, abs=0.03)
     assert abs(moved[0]) > 0.5
+
+
+def test_passive_windings_parameter_shorts_the_passive_joints(domain, tmp_path):
+    """passive_windings: shorted brakes the passive base dynamically: under a 20 Nm external torque
+    it settles near its terminal speed (0.36 rad/s for the bl35 drive, test_simulation.py), where
+    with open windings the same torque has spun it to about 2 rad/s after 0.5 s."""
+    runs = {}
+    for windings in ("open", "shorted"):
+        q, _ = _lockstep_run(domain, tmp_path, windings, ticks=500, joints=("joint2", "joint3"),
+                             expected_joints="[joint2,joint3]", passive_joints="[joint1]",
+                             passive_windings=windings, external_torque_nm="[20.0,0.0,0.0]")
+        runs[windings] = q[-50:, 4].mean()          # the base's measured (tach) speed, last 50 ms
+    assert 0.3 < runs["shorted"] < 0.45, runs
+    assert runs["open"] > 1.5, runs
 
 
 def test_progress_lines_report_the_simulated_time(domain, tmp_path):

@@ -128,6 +128,34 @@ def test_nan_request_faults_only_that_joint(sim):
     assert np.all(np.isfinite(s.true_position_rad)) and np.all(np.isfinite(s.phase_currents_a))
 
 
+def test_passive_joint_with_shorted_windings_drags_to_its_terminal_speed(sim):
+    """Passive base with its windings shorted (dynamic braking), a 20 Nm external torque, the other
+    joints locked: the base settles (mechanical time constant h11 r / (1.5 K²) = 64 ms, here 0.6 s)
+    at the speed where the drag (3/2) K² k(θ)² ω r / (r² + (ω_e L)²) balances 20 Nm, k(θ) at the
+    angle reached (the ripple turns over in 0.6 s, 10× slower: quasi-static): 2 %. With open
+    windings the same torque just accelerates it (no drag)."""
+    from scipy.optimize import brentq
+    model = sim.arm.catalogue.drive("bl35")
+    k, r, l, pp = (model.motor.phase_torque_constant_nm_per_a, model.motor.phase_resistance_ohm,
+                   model.phase_inductance_h, model.motor.pole_pairs)
+    sim.set_locked([False, True, True])
+    sim.set_external_torque([20.0, 0.0, 0.0])
+    sim.set_passive([True, False, False], shorted=True)
+    _run(sim, 600, np.zeros(3))
+    s = sim.sample()
+    angle = s.true_position_rad[0]
+    ripple = 1 + sum(h.amplitude * math.cos(h.per_revolution * angle + h.phase_rad) for h in model.motor.torque_ripple)
+    terminal = brentq(lambda w: 1.5 * k**2 * ripple**2 * w * r / (r**2 + (pp * w * l) ** 2) - 20.0, 1e-6, 5.0)
+    assert s.true_velocity_rad_s[0] == pytest.approx(terminal, rel=0.02)
+    assert s.brake_engaged[0] is False and s.enabled[0] is False
+    sim.reset()
+    sim.set_locked([False, True, True])
+    sim.set_external_torque([20.0, 0.0, 0.0])
+    sim.set_passive([True, False, False])
+    _run(sim, 600, np.zeros(3))
+    assert sim.sample().true_velocity_rad_s[0] > 5 * terminal
+
+
 def test_fixture_and_external_torque(sim):
     """Calibration fixture: the locked joint carries the known external torque."""
     sim.set_locked([False, True, False])
