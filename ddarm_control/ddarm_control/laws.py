@@ -186,14 +186,19 @@ class JointServo:
         self._update_inertia()
         return None
 
-    def _gravity_current_a(self, position: float) -> float:
-        """Passive mode's output: 0, or the gravity torque's current when compensating. Gravity
-        is taken at this joint's measured angle (the schedule's configuration updates coarsely)."""
-        if not self.params.passive_gravity_compensation:
-            return 0.0
-        q = self._configuration.copy()
-        q[self.index] = position
-        return float(self.arm.gravity_torque(q)[self.index]) * self.loop.amps_per_nm
+    def _passive_current_a(self, position: float, velocity: float) -> float:
+        """Passive mode's output: 0, plus the gravity torque's current when compensating (gravity
+        at this joint's measured angle: the schedule's configuration updates coarsely), plus the
+        PV velocity loop's −K_v q̇ when it is closed; within the current clamp."""
+        torque = 0.0
+        if self.params.passive_gravity_compensation:
+            q = self._configuration.copy()
+            q[self.index] = position
+            torque += float(self.arm.gravity_torque(q)[self.index])
+        if self.params.passive_velocity_loop:
+            torque -= self.torque_gains_nm(Mode.POSITION)[1] * velocity
+        limit = self.current_limit_a
+        return min(limit, max(-limit, torque * self.loop.amps_per_nm))
 
     def torque_gains_nm(self, mode: Mode) -> tuple[float, float, float]:
         """(K_p Nm/rad, K_v Nm s/rad, K_a Nm s²/rad) of a position mode at the scheduled inertia."""
@@ -338,7 +343,7 @@ class JointServo:
         if mode is Mode.PASSIVE:
             self._switch_pending = False
             self._transfer_offset_a = 0.0
-            return self._emit(self._gravity_current_a(position), 0.0, False, rejected)
+            return self._emit(self._passive_current_a(position, velocity), 0.0, False, rejected)
         clipped = False
         if mode is Mode.OPEN_LOOP:
             # the thesis's analyser drove the amplifier directly: the excitation is passed on as it

@@ -84,6 +84,10 @@ class ServoParameters:
                                                        "measured configuration and nothing else (no feedback), as "
                                                        "a counterbalance would: an unservoed joint in the vertical "
                                                        "plane that does not fall")
+    passive_velocity_loop: bool = _p(False, "", "passive mode also closes the PV law's velocity loop, −K_v q̇ "
+                                                "at the scheduled inertia, without position feedback: a damped "
+                                                "joint that is not servoed to a position (one reading of "
+                                                "Table 7-II's 'not servoing')")
     torque_loop_gain: float = _p(0.5, "", "torque mode: PI gain on the torque-estimate error "
                                           "(Nm per Nm), integral time = design lag τ", 0.0, 10.0)
     current_limit_fraction: float = _p(1.0, "", "current-command clamp as a fraction of the motor's "

@@ -135,6 +135,27 @@ def test_passive_gravity_compensation_outputs_only_the_gravity_current():
     assert abs(expected) > 0.5          # 26 Nm cos(2.0 rad) on joint 2: not trivially zero
 
 
+def test_passive_velocity_loop_damps_without_holding_a_position():
+    """passive_velocity_loop: the PV law's velocity loop alone, -K_v q̇ at the scheduled inertia,
+    whatever the position or reference; zero at rest. On the plant, a joint pushed to 0.5 rad/s
+    comes to rest (20 time constants J/K_v) where it coasted to, not back at the reference: the
+    travel is v0 J/K_v for an ideal loop, here within 1.0-1.6 times that (the current loop's DC
+    gain of 0.91 and its back-emf droop weaken the drag, the 1 ms hold delays it)."""
+    s = servo("joint2", mode="passive", passive_velocity_loop=True)
+    kv = s.torque_gains_nm(Mode.POSITION)[1]
+    out = s.step(0.001, 1.3, 0.2, 0.0, 0.0, 1.6, 0.0, 0.0)
+    assert out.current_command_a == pytest.approx(-kv * 0.2 * s.loop.amps_per_nm, rel=1e-12)
+    assert s.step(0.002, 1.0, 0.0, 0.0, 0.0, 1.6, 0.0, 0.0).current_command_a == 0.0
+    s = servo("joint2", mode="passive", passive_velocity_loop=True)
+    plant = SingleJointPlant(s.drive, s.inertia_kg_m2, angle_rad=1.5,
+                             sensors=SensorOptions(quantise_resolver=False, tach_ripple=False, noise=False))
+    plant.velocity_rad_s = 0.5
+    tau = s.inertia_kg_m2 / kv
+    trace = run_closed_loop(s, plant, 20 * tau, lambda t: (1.5, 0.0, 0.0))
+    assert abs(plant.velocity_rad_s) < 1e-4
+    assert 1.0 <= (trace.angle_rad[-1] - 1.5) / (0.5 * tau) <= 1.6
+
+
 def test_torque_mode_tracks_the_estimate():
     s = servo("joint2", mode="torque")
     plant = SingleJointPlant(s.drive, s.inertia_kg_m2, angle_rad=1.5, sensors=TACH_ONLY,
