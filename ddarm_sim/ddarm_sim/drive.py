@@ -357,6 +357,8 @@ class DriveBank:
         self._joints = [_JointDrive(j, physics_dt_s, self._n_sub) for j in joints]
         self._n = len(joints)
         self._power_steps = 0
+        self._status: DriveStatus | None = None
+        """Cached: the status changes only through the bank's setters and a latched fault."""
 
     @property
     def n_joints(self) -> int:
@@ -384,6 +386,7 @@ class DriveBank:
         for j, flag in zip(self._joints, e.tolist()):
             j.enabled = flag
             j.refresh()
+        self._status = None
 
     def set_shorted(self, shorted: Sequence[bool] | np.ndarray) -> None:
         """While a joint's bridge is disabled, short its windings (dynamic braking) instead of
@@ -394,6 +397,7 @@ class DriveBank:
         for j, flag in zip(self._joints, s.tolist()):
             j.shorted = flag
             j.refresh()
+        self._status = None
 
     def set_brake_released(self, released: Sequence[bool] | np.ndarray) -> None:
         """Manual brake release per joint (the coil energised with the bridge open), so a disabled
@@ -404,12 +408,14 @@ class DriveBank:
         for j, flag in zip(self._joints, r.tolist()):
             j.brake_release = flag
             j.refresh()
+        self._status = None
 
     def reset_faults(self) -> None:
         """Clear latched faults; over-temperature re-latches while the winding is above fault_c."""
         for j in self._joints:
             j.faults = DriveFault.OVER_TEMPERATURE if j.temperature_c > j.fault_c else DriveFault.NONE
             j.refresh()
+        self._status = None
 
     def set_winding_temperature_c(self, temperature_c: Sequence[float] | np.ndarray) -> None:
         """Winding temperatures from the thermal model, °C: resistance, derating, over-temperature fault."""
@@ -418,6 +424,7 @@ class DriveBank:
             raise ValueError(f"winding temperatures must be finite, got {t}")
         for j, v in zip(self._joints, t):
             j.set_temperature(v)
+        self._status = None
 
     # ------------------------------------------------------------------------------------ outputs
     def phase_currents_a(self) -> np.ndarray:
@@ -436,8 +443,10 @@ class DriveBank:
         return out
 
     def status(self) -> DriveStatus:
+        if self._status is not None:
+            return self._status
         js = self._joints
-        return DriveStatus(
+        self._status = DriveStatus(
             enabled=tuple(j.enabled for j in js),
             faults=tuple(j.faults for j in js),
             brake_engaged=tuple(not j.brake_open for j in js),
@@ -445,6 +454,7 @@ class DriveBank:
             current_limit_a=tuple(j.limit for j in js),
             winding_temperature_c=tuple(j.temperature_c for j in js),
             winding_resistance_ohm=tuple(j.r for j in js))
+        return self._status
 
     # --------------------------------------------------------------------------------------- step
     def step(self, current_request_a: Sequence[float] | np.ndarray, rotor_angle_rad: Sequence[float] | np.ndarray,
@@ -455,9 +465,14 @@ class DriveBank:
         engages). A non-finite rotor angle or speed raises ``ValueError``: the simulation state is
         corrupt and must not be integrated further.
         """
-        req = self._vector(current_request_a, "current request")
-        angle = self._vector(rotor_angle_rad, "rotor angle")
-        speed = self._vector(rotor_speed_rad_s, "rotor speed")
+        motor, brake = self.step_lists(self._vector(current_request_a, "current request"),
+                                       self._vector(rotor_angle_rad, "rotor angle"),
+                                       self._vector(rotor_speed_rad_s, "rotor speed"))
+        return DriveStepResult(np.array(motor), np.array(brake))
+
+    def step_lists(self, req: list[float], angle: list[float], speed: list[float]) -> tuple[list[float], list[float]]:
+        """``step`` for the simulation's inner loop: plain lists of one float per joint in (not
+        checked for length), (motor torques, brake torques) lists out, no arrays built."""
         if not math.isfinite(sum(angle) + sum(speed)):
             raise ValueError(f"non-finite rotor state: angle {angle}, speed {speed}")
         if not math.isfinite(sum(req)):
@@ -465,10 +480,13 @@ class DriveBank:
                 if not math.isfinite(v):
                     j.faults |= DriveFault.INVALID_REQUEST
                     j.refresh()
+            self._status = None
             req = [v if math.isfinite(v) else 0.0 for v in req]
-        motor = [0.0] * self._n
-        brake = [0.0] * self._n
-        for k, j in enumerate(self._joints):
-            motor[k], brake[k] = j.step(req[k], angle[k], speed[k])
+        motor = []
+        brake = []
+        for j, r, a, w in zip(self._joints, req, angle, speed):
+            m, b = j.step(r, a, w)
+            motor.append(m)
+            brake.append(b)
         self._power_steps += 1
-        return DriveStepResult(np.array(motor), np.array(brake))
+        return motor, brake

@@ -29,6 +29,7 @@ PyBullet this module relies on (docs/RUNTIME_NOTES.md §6, and checked in the te
 from __future__ import annotations
 
 import math
+import operator
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -156,6 +157,7 @@ class Mechanism:
             self._closures.append((cid, parent, child, closure.parent_xyz, closure.child_xyz))
         self._tip_parent = self._link_index[self.urdf.tip_parent]
         self._locked = np.zeros(self.arm.n, dtype=bool)
+        self._any_locked = False
         rel = self.arm.params.relative_limits_rad
         self._relative_limits = rel
         # generalised direction of the relative (forearm vs upper arm) angle in joint space
@@ -202,6 +204,8 @@ class Mechanism:
 
     def fixture_torques(self) -> np.ndarray:
         """Torque (Nm) each locked joint's fixture is exerting (0 for free joints)."""
+        if not self._any_locked:
+            return np.zeros(self.arm.n)
         states = pybullet.getJointStates(self.body, self.actuated, physicsClientId=self.client)
         return np.where(self._locked, [s[3] for s in states], 0.0)
 
@@ -230,10 +234,10 @@ class Mechanism:
         applied at the motors instead, it would have to pass through the loop's pin."""
         if self._relative_row is None or self._relative_limits is None:
             return 0.0
-        rel = sum(c * a for c, a in zip(self._relative_row, q))
+        rel = sum(map(operator.mul, self._relative_row, q))
         lo, hi = self._relative_limits
         over = rel - lo if rel < lo else (rel - hi if rel > hi else 0.0)
-        return self._stop(over, sum(c * a for c, a in zip(self._relative_row, qd))) if over else 0.0
+        return self._stop(over, sum(map(operator.mul, self._relative_row, qd))) if over else 0.0
 
     def loop_closure_error_m(self) -> float:
         """Largest distance between the two halves of a cut pin (m); 0 for a serial arm."""
@@ -253,6 +257,7 @@ class Mechanism:
         if not math.isfinite(velocity_rad_s):
             raise ValueError(f"fixture velocity must be finite, got {velocity_rad_s}")
         self._locked[joint] = locked
+        self._any_locked = bool(self._locked.any())
         pybullet.setJointMotorControl2(self.body, self.actuated[joint], pybullet.VELOCITY_CONTROL,
                                        targetVelocity=float(velocity_rad_s) if locked else 0.0,
                                        force=self.config.fixture_max_torque_nm if locked else self._coulomb[joint],

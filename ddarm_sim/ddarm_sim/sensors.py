@@ -92,25 +92,51 @@ class SensorBank:
 
     def sample(self, rotor_angle_rad: np.ndarray, rotor_speed_rad_s: np.ndarray,
                phase_currents_a: np.ndarray) -> SensorReadings:
-        """Measure true joint angles (rad), speeds (rad/s) and phase currents (A, shape (J, 3))."""
+        """Measure true joint angles (rad), speeds (rad/s) and phase currents (A, shape (J, 3)).
+
+        The same chain as the module's array functions, in scalar Python: on 3 joints numpy's
+        per-call cost was most of the tick (about 45 calls); the operations and their order are
+        the same, so the readings are identical to the bit (test_sensors.py).
+        """
         angle = np.asarray(rotor_angle_rad, dtype=float)
         speed = np.asarray(rotor_speed_rad_s, dtype=float)
         currents = np.asarray(phase_currents_a, dtype=float)
         if angle.shape != self._ones.shape or speed.shape != self._ones.shape or currents.shape != (self._n, 3):
             raise ValueError(f"expected shapes ({self._n},), ({self._n},), ({self._n}, 3); got "
                              f"{angle.shape}, {speed.shape}, {currents.shape}")
-        if not math.isfinite((angle + speed + currents @ self._ones3) @ self._ones):
+        angles, speeds, phase_currents = angle.tolist(), speed.tolist(), currents.tolist()
+        if not math.isfinite(sum(angles) + sum(speeds) + sum(map(sum, phase_currents))):
             raise ValueError(f"non-finite sensor input: angle {angle}, speed {speed}, currents {currents}")
         s = self._spec
-        noise = self._rng.standard_normal((self._n, 4)) * self._noise_scale
-        counts = resolver_counts(angle, s.resolver_bits)
-        ripple = 1.0 + s.tach_ripple_fraction * np.sin(self._ripple_order * angle + self._tach_ripple_phase)
-        tach_v = s.tach_gain_v_per_rad_s * speed * ripple + noise[:, 0]
-        iso_v = _compress(currents * self._iso_gain, s.isolation_deadband_v) + self._iso_offset
-        codes = adc_counts(iso_v + noise[:, 1:], s)
-        return SensorReadings(resolver_counts=counts,
-                              position_rad=resolver_angle_rad(counts, s.resolver_bits),
-                              tach_v=tach_v,
-                              velocity_rad_s=tach_v / s.tach_gain_v_per_rad_s,
-                              phase_adc_counts=codes,
-                              phase_currents_a=nominal_phase_current_a(codes, s))
+        noise = (self._rng.standard_normal((self._n, 4)) * self._noise_scale).tolist()
+        words = 1 << s.resolver_bits
+        to_counts, to_rad, half = words / (2.0 * math.pi), 2.0 * math.pi / words, words // 2
+        tach_gain, ripple_fraction, order = s.tach_gain_v_per_rad_s, s.tach_ripple_fraction, self._ripple_order
+        d, cpv, zero = s.isolation_deadband_v, s.adc_counts_per_v, s.adc_zero_count
+        code_offset, top, sense = zero + 0.5, float((1 << s.adc_bits) - 1), s.current_sense_v_per_a
+        iso_gain, iso_offset = self._iso_gain.tolist(), self._iso_offset.tolist()
+        counts, position, tach, velocity, codes, amperes = [], [], [], [], [], []
+        for a, w, phase_i, nz, ripple_phase in zip(angles, speeds, phase_currents, noise,
+                                                   self._tach_ripple_phase.tolist()):
+            c = math.floor(a * to_counts) % words
+            counts.append(c)
+            position.append((c - words if c >= half else c) * to_rad)
+            v = tach_gain * w * (1.0 + ripple_fraction * math.sin(order * a + ripple_phase)) + nz[0]
+            tach.append(v)
+            velocity.append(v / tach_gain)
+            row_codes, row_amperes = [], []
+            for i, g, off, n in zip(phase_i, iso_gain, iso_offset, nz[1:]):
+                u = i * g
+                if d > 0.0:
+                    u = u * abs(u) / math.sqrt(u * u + d * d)
+                code = int(min(max(math.floor((u + off + n) * cpv + code_offset), 0.0), top))
+                row_codes.append(code)
+                row_amperes.append((code - zero) / cpv / sense)
+            codes.append(row_codes)
+            amperes.append(row_amperes)
+        return SensorReadings(resolver_counts=np.array(counts, dtype=np.int64),
+                              position_rad=np.array(position),
+                              tach_v=np.array(tach),
+                              velocity_rad_s=np.array(velocity),
+                              phase_adc_counts=np.array(codes, dtype=np.int64),
+                              phase_currents_a=np.array(amperes))

@@ -245,12 +245,12 @@ class Simulation:
             raise ValueError(f"expected {self.arm.n} current requests, got shape {request.shape}")
         q, qd = self._q.tolist(), self._qd.tolist()
         request, external = request.tolist(), self._external_torque.tolist()
+        step_drives, step_linkage, tip_force = self.drives.step_lists, self.mechanism.step, self._tip_force
         for _ in range(self.config.steps_per_tick):
-            result = self.drives.step(request, q, qd)
-            torque = [m + b + e for m, b, e in zip(result.motor_torque_nm, result.brake_torque_nm, external)]
-            q, qd = self.mechanism.step(torque, self._tip_force)
+            motor, brake = step_drives(request, q, qd)
+            q, qd = step_linkage([m + b + e for m, b, e in zip(motor, brake, external)], tip_force)
         self._q, self._qd = np.array(q), np.array(qd)
-        self._motor_torque = result.motor_torque_nm
+        self._motor_torque = np.array(motor)
         self.tick += 1
         if self.tick % self.config.thermal_period_ticks == 0:
             period = self.config.thermal_period_ticks * self.config.tick_s
