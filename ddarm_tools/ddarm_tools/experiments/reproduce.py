@@ -23,6 +23,7 @@ from ddarm_tools.design.report import cell
 from ddarm_tools.design.seeds import Comparison, footnoted_table, format_value, load_seed_values
 
 from .definition import ExperimentError, list_experiments, load_experiment
+from . import seed_checks
 from .progress import ProgressReport
 from .roles import ROLES_FILE, ThesisRow, load_roles
 from .runner import run_experiment
@@ -79,6 +80,31 @@ def table_7_ii_checks(values: dict[str, float], envelope_db: float) -> dict[str,
             "trend": (sum(fast > slow for slow, fast in pairs), len(pairs))}
 
 
+SLEW_REACH_M = 0.75
+"""The slew's tip reach, §7.3.2 ("at 0.75 m"), as the seed row's quantity says."""
+BANDWIDTH_AMPLITUDE_RAD = math.pi / 4
+"""Half of the bandwidth test's "about 90 degrees span" (§7.3.2)."""
+TREND_CONFIGURATIONS = (95, 110, 130, 140)
+"""The Table 7-II motor 2 → motor 1 configurations (thesis naming), in the experiments' order."""
+
+
+def consistency_checks(thesis: dict[str, float]) -> list[str]:
+    """The report section of seed_checks, from the seed rows and the experiments' configurations."""
+    slew = seed_checks.slew_against_bandwidth(thesis["yt.tip.accel"], SLEW_REACH_M, thesis["yt.bw.base"],
+                                              BANDWIDTH_AMPLITUDE_RAD)
+    relative = []
+    for angle in TREND_CONFIGURATIONS:
+        q_deg = load_experiment(f"coupling_m2m1_{angle}_0p5hz").sim["initial_positions_deg"]
+        relative.append(q_deg[2] - q_deg[1])
+    rows = {f: [thesis[f"yt.t72.m2m1.{a}.{tag}"] for a in TREND_CONFIGURATIONS]
+            for f, tag in (("0.5 Hz", "0p5hz"), ("5 Hz", "5hz"))}
+    trend = seed_checks.coupling_trend(relative, rows)
+    return seed_checks.markdown(
+        slew, trend, f"{thesis['yt.tip.accel']:g} m/s² at {SLEW_REACH_M:g} m, {thesis['yt.bw.base']:g} Hz at "
+                     f"±{math.degrees(BANDWIDTH_AMPLITUDE_RAD):g}°",
+        "α3 − α2 of the coupling_m2m1 experiments, the thesis's rows")
+
+
 def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
                 failed: dict[str, str] | None = None) -> tuple[list[ThesisRow], list[str]]:
     """Write thesis.csv and thesis.md; returns the rows judged by their roles and the seed rows not
@@ -121,6 +147,7 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
                  "| rows of | within the envelope | 5 Hz above 0.5 Hz |", "|---|---|---|"]
         text += [f"| {name} | {c['envelope'][0]} of {c['envelope'][1]} | {c['trend'][0]} of {c['trend'][1]} |"
                  for name, c in checks]
+    text += [""] + consistency_checks(thesis)
     variants = [r for r in rows if r.seed.id + VARIANT_SUFFIX in ours]
     if variants:
         text += ["", "## The same Table 7-II tests on the unbalanced arm (`mit_3dof_unbalanced`)", "",
