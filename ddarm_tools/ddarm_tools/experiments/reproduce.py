@@ -22,8 +22,8 @@ from ddarm_tools.design.arms import tools_config_dir
 from ddarm_tools.design.report import cell
 from ddarm_tools.design.seeds import Comparison, footnoted_table, format_value, load_seed_values
 
-from .definition import ExperimentError, list_experiments, load_experiment
 from . import seed_checks
+from .definition import ExperimentError, list_experiments, load_experiment
 from .progress import ProgressReport
 from .roles import ROLES_FILE, ThesisRow, load_roles
 from .runner import run_experiment

@@ -80,8 +80,9 @@ def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, slew_inputs: s
              "| α3 − α2 | (6.1) predicts (dB, vs the first) | thesis 0.5 Hz (dB, vs the first) | "
              "thesis 5 Hz (dB, vs the first) | thesis 5 Hz − 0.5 Hz (dB) |", "|---|---|---|---|---|"]
     for i, angle in enumerate(trend.configurations_deg):
-        lines.append(f"| {angle:g}° | {trend.predicted_change_db[i]:+.1f} | {trend.thesis_change_db['0.5 Hz'][i]:+.1f} | "
-                     f"{trend.thesis_change_db['5 Hz'][i]:+.1f} | {trend.thesis_fast_minus_slow_db[i]:+.1f} |")
+        slow, fast = trend.thesis_change_db["0.5 Hz"][i], trend.thesis_change_db["5 Hz"][i]
+        lines.append(f"| {angle:g}° | {trend.predicted_change_db[i]:+.1f} | {slow:+.1f} | {fast:+.1f} | "
+                     f"{trend.thesis_fast_minus_slow_db[i]:+.1f} |")
     lines += ["", "The thesis's coupling neither grows with |cos(α3 − α2)| nor stays flat with frequency: "
               f"(6.1) predicts {trend.predicted_change_db[-1]:+.1f} dB from the first to the last configuration "
               f"where the thesis shows {trend.thesis_change_db['0.5 Hz'][-1]:+.1f} / "
