@@ -43,3 +43,36 @@ def test_the_report_carries_the_checks(tmp_path):
     build_table({"yt.km": 2.3}, {}, tmp_path)
     text = (tmp_path / "thesis.md").read_text()
     assert "3.18× as much" in text and "| -140° | +18.9 | -4.0 | -1.0 | +20.0 |" in text
+
+
+def test_second_order_steps_match_scipy_and_the_torque_loop_fit_meets_the_three_figures():
+    """Independent: scipy's step (lsim) of the same loops, and of the fitted tailed loop as one
+    transfer function, its -3 dB point from scipy's freqresp; 1e-3 relative (the 10 µs grid)."""
+    from scipy import signal
+
+    from ddarm_tools.analysis.step import step_metrics
+    (loop,) = seed_checks.second_order_steps(30.0, [0.43])
+    wn = loop.natural_frequency_rad_s
+    t = np.arange(0.0, 0.3, 1e-5)
+    _, y = signal.step(signal.lti([wn * wn], [1.0, 2 * 0.43 * wn, wn * wn]), T=t)
+    m = step_metrics(np.concatenate([-t[200:0:-1], t]), np.concatenate([np.zeros(200), y]), 0.0, pre_window_s=1e-3,
+                     final_fraction=0.02)
+    assert loop.delay_time_s == pytest.approx(m.delay_time_s, rel=1e-3)
+    assert loop.settling_time_s == pytest.approx(m.settling_time_s, rel=1e-3)
+    check = seed_checks.torque_loop(0.006, 0.060, 30.0)
+    tl = check.tailed
+    assert tl.exact and 0.0 < tl.dead_time_s <= 0.005
+    fast, tail, slow = tl.fast_time_constant_s, tl.tail_fraction, tl.slow_time_constant_s
+    t = np.arange(0.0, 0.5, 1e-5)             # the fit's record: its final value is that record's end
+    num = np.polyadd((1 - tail) * np.array([slow, 1.0]), tail * np.array([fast, 1.0]))
+    den = np.polymul([fast, 1.0], [slow, 1.0])
+    _, y = signal.step(signal.lti(num, den), T=t)
+    shifted = np.concatenate([np.zeros(round(tl.dead_time_s / 1e-5)), y])[:t.size]
+    m = step_metrics(np.concatenate([-t[200:0:-1], t]), np.concatenate([np.zeros(200), shifted]), 0.0,
+                     pre_window_s=1e-3, final_fraction=0.02)
+    assert m.delay_time_s == pytest.approx(0.006, rel=1e-3) and m.settling_time_s == pytest.approx(0.060, rel=1e-3)
+    w, h = signal.freqresp(signal.lti(num, den), w=np.linspace(1.0, 2000.0, 200001))
+    assert w[np.argmax(np.abs(h) < 10 ** (-3 / 20))] / (2 * math.pi) == pytest.approx(30.0, rel=1e-3)
+    # and no second-order loop of that bandwidth has both times within 10 %
+    assert not any(abs(lp.delay_time_s - 0.006) < 6e-4 and abs(lp.settling_time_s - 0.060) < 6e-3
+                   for lp in check.loops)

@@ -99,8 +99,10 @@ def consistency_checks(thesis: dict[str, float]) -> list[str]:
     rows = {f: [thesis[f"yt.t72.m2m1.{a}.{tag}"] for a in TREND_CONFIGURATIONS]
             for f, tag in (("0.5 Hz", "0p5hz"), ("5 Hz", "5hz"))}
     trend = seed_checks.coupling_trend(relative, rows)
+    torque = seed_checks.torque_loop(thesis["yt.torque.delay"] / 1e3, thesis["yt.torque.settling"] / 1e3,
+                                     thesis["yt.torque.bandwidth"])
     return seed_checks.markdown(
-        slew, trend, f"{thesis['yt.tip.accel']:g} m/s² at {SLEW_REACH_M:g} m, {thesis['yt.bw.base']:g} Hz at "
+        slew, trend, torque, f"{thesis['yt.tip.accel']:g} m/s² at {SLEW_REACH_M:g} m, {thesis['yt.bw.base']:g} Hz at "
                      f"±{math.degrees(BANDWIDTH_AMPLITUDE_RAD):g}°",
         "α3 − α2 of the coupling_m2m1 experiments, the thesis's rows")
 

@@ -18,8 +18,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
+from scipy.optimize import brentq, least_squares
+
+from ddarm_tools.analysis.step import step_metrics
 
 MINUS_3_DB = 10 ** (-3 / 20)
 
@@ -64,7 +68,112 @@ def coupling_trend(relative_angles_deg: list[float], thesis_db: dict[str, list[f
                               fast_minus_slow)
 
 
-def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, slew_inputs: str, trend_inputs: str) -> list[str]:
+@dataclass(frozen=True)
+class SecondOrderStep:
+    damping_ratio: float
+    natural_frequency_rad_s: float
+    delay_time_s: float
+    settling_time_s: float
+    overshoot_pct: float
+
+
+def _second_order_step(zeta: float, wn: float, t: np.ndarray) -> np.ndarray:
+    """Closed-form unit step of ω_n²/(s² + 2ζω_n s + ω_n²)."""
+    if abs(zeta - 1.0) < 1e-9:
+        return 1.0 - np.exp(-wn * t) * (1.0 + wn * t)
+    if zeta < 1.0:
+        wd = wn * math.sqrt(1.0 - zeta**2)
+        return 1.0 - np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta * wn / wd * np.sin(wd * t))
+    root = wn * math.sqrt(zeta**2 - 1.0)
+    p1, p2 = -zeta * wn + root, -zeta * wn - root          # both real, negative
+    return 1.0 + (p2 * np.exp(p1 * t) - p1 * np.exp(p2 * t)) / (p1 - p2)
+
+
+def second_order_steps(bandwidth_hz: float, damping_ratios) -> list[SecondOrderStep]:
+    """The step of each standard second-order loop with that -3 dB bandwidth (10 µs samples, to
+    12 time constants of its slowest mode)."""
+    out = []
+    for zeta in damping_ratios:
+        # |H(jω)| = 1/√2 at ω = ω_n √(1 - 2ζ² + √(4ζ⁴ - 4ζ² + 2))
+        wn = 2 * math.pi * bandwidth_hz / math.sqrt(1 - 2 * zeta**2 + math.sqrt(4 * zeta**4 - 4 * zeta**2 + 2))
+        slowest = zeta * wn if zeta <= 1.0 else wn * (zeta - math.sqrt(zeta**2 - 1.0))
+        t = np.arange(0.0, 12.0 / slowest, 1e-5)
+        before = np.arange(-200, 0) * 1e-5
+        m = step_metrics(np.concatenate([before, t]), np.concatenate([np.zeros(before.size),
+                                                                      _second_order_step(zeta, wn, t)]), 0.0,
+                         pre_window_s=1e-3, final_fraction=0.02)
+        out.append(SecondOrderStep(float(zeta), wn, m.delay_time_s, m.settling_time_s, m.overshoot_pct))
+    return out
+
+
+def first_order_settling_s(bandwidth_hz: float, band: float = 0.02) -> float:
+    """2 % settling of the first-order loop with that bandwidth: τ ln(1/band), τ = 1/(2π f)."""
+    return math.log(1.0 / band) / (2 * math.pi * bandwidth_hz)
+
+
+@dataclass(frozen=True)
+class TailedLoop:
+    """(1 - b)/(1 + s τ_f) + b/(1 + s τ_s), delayed by T_d: its fit to the three figures."""
+    dead_time_s: float
+    fast_time_constant_s: float
+    tail_fraction: float
+    slow_time_constant_s: float
+    delay_time_s: float
+    settling_time_s: float
+    bandwidth_hz: float
+    exact: bool
+
+
+def _tailed_metrics(x, dead_time_s: float) -> tuple[float, float, float]:
+    fast, tail, slow = x
+    t = np.arange(0.0, 0.5, 1e-5)
+    late = np.clip(t - dead_time_s, 0.0, None)
+    y = 1.0 - (1.0 - tail) * np.exp(-late / fast) - tail * np.exp(-late / slow)
+    before = np.arange(-200, 0) * 1e-5
+    m = step_metrics(np.concatenate([before, t]), np.concatenate([np.zeros(before.size), y]), 0.0,
+                     pre_window_s=1e-3, final_fraction=0.02)
+    gain = lambda w: abs((1.0 - tail) / (1.0 + 1j * w * fast) + tail / (1.0 + 1j * w * slow))  # noqa: E731
+    bandwidth = brentq(lambda w: gain(w) - MINUS_3_DB, 1e-3, 1e6) / (2 * math.pi)
+    return m.delay_time_s, m.settling_time_s or math.inf, bandwidth
+
+
+@lru_cache(maxsize=8)
+def fit_tailed_loop(delay_s: float, settling_s: float, bandwidth_hz: float) -> TailedLoop:
+    """The smallest dead time (0 to 5 ms, 0.5 ms steps) at which the tailed loop meets the three
+    figures to 1e-6 relative, with its parameters; the last, best, fit when none does."""
+    target = (delay_s, settling_s, bandwidth_hz)
+    best = None
+    for dead in np.arange(0.0, 5.0001e-3, 0.5e-3):
+        fit = least_squares(lambda x: [(a - b) / b for a, b in zip(_tailed_metrics(x, dead), target)],
+                            [0.5 * delay_s, 0.2, 0.4 * settling_s], bounds=([1e-5, 0.0, 1e-4], [1.0, 0.95, 10.0]))
+        got = _tailed_metrics(fit.x, dead)
+        exact = max(abs(a - b) / b for a, b in zip(got, target)) < 1e-6
+        best = TailedLoop(float(dead), *(float(v) for v in fit.x), *got, exact)
+        if exact:
+            break
+    return best
+
+
+@dataclass(frozen=True)
+class TorqueLoopCheck:
+    delay_s: float
+    settling_s: float
+    bandwidth_hz: float
+    loops: list[SecondOrderStep]
+    tailed: TailedLoop
+
+    def closest(self, attribute: str, target: float) -> SecondOrderStep:
+        return min(self.loops, key=lambda loop: abs(getattr(loop, attribute) - target))
+
+
+def torque_loop(delay_s: float, settling_s: float, bandwidth_hz: float) -> TorqueLoopCheck:
+    return TorqueLoopCheck(delay_s, settling_s, bandwidth_hz,
+                           second_order_steps(bandwidth_hz, np.round(np.arange(0.2, 1.501, 0.01), 2)),
+                           fit_tailed_loop(delay_s, settling_s, bandwidth_hz))
+
+
+def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, torque: TorqueLoopCheck,
+             slew_inputs: str, trend_inputs: str) -> list[str]:
     """The checks as the report's section (ddarm_tools reproduce-thesis)."""
     lines = ["## Can one arm meet these figures together? (checks of the thesis's own numbers)", "",
              f"**Slew against base bandwidth, read as one torque limit** ({slew_inputs}). The slew reached "
@@ -92,4 +201,26 @@ def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, slew_inputs: s
               "coupling torque's size (H_ij q̈ ∝ ω²), such as dry friction holding the passive axis at 0.5 Hz "
               "and slipping at 5 Hz, or a compliant hold of the passive axis, must be there too. This is what "
               "the coupling fit rows identify (issue 14), not a reason to call the rows inconsistent."]
+    by_settling = torque.closest("settling_time_s", torque.settling_s)
+    by_delay = torque.closest("delay_time_s", torque.delay_s)
+    lines += ["", f"**The torque loop's figures** ({1e3 * torque.delay_s:g} ms delay, {1e3 * torque.settling_s:g} ms "
+              f"settling, {torque.bandwidth_hz:g} Hz bandwidth, §7.5.2) against second-order loops of that bandwidth "
+              f"(ζ from {torque.loops[0].damping_ratio:g} to {torque.loops[-1].damping_ratio:g}): the settling time "
+              f"needs ζ = {by_settling.damping_ratio:.2f} ({by_settling.overshoot_pct:.0f} % overshoot), and then "
+              f"the delay is {1e3 * by_settling.delay_time_s:.1f} ms; the delay needs ζ = {by_delay.damping_ratio:.2f}, "
+              f"and then the loop settles in {1e3 * by_delay.settling_time_s:.1f} ms. No second-order loop (nor a "
+              f"first-order one, which settles in {1e3 * first_order_settling_s(torque.bandwidth_hz):.1f} ms at "
+              f"{torque.bandwidth_hz:g} Hz) meets the three."]
+    tl = torque.tailed
+    if tl.exact:
+        lines[-1] += (f" A fast loop with a slow tail, [(1 − b)/(1 + s τ_f) + b/(1 + s τ_s)] e^(−s T_d), does, "
+                      f"with a dead time T_d of {1e3 * tl.dead_time_s:g} ms (the smallest on a 0.5 ms grid at which the fit "
+                      f"is exact; the digital loop's sample and computation delay, which the thesis does not give): τ_f = {1e3 * tl.fast_time_constant_s:.2f} "
+                      f"ms, b = {tl.tail_fraction:.3f}, τ_s = {1e3 * tl.slow_time_constant_s:.1f} ms. That is "
+                      "the shape a PI loop with a slow integral and a loop delay gives: the torque-loop law to fit.")
+    else:
+        lines[-1] += (f" Nor does a fast loop with a slow tail with up to {1e3 * tl.dead_time_s:g} ms of dead time "
+                      f"(best: {1e3 * tl.delay_time_s:.2f} ms, {1e3 * tl.settling_time_s:.1f} ms, "
+                      f"{tl.bandwidth_hz:.1f} Hz).")
+    return lines
     return lines
