@@ -208,7 +208,8 @@ def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, torque: Torque
               f"(ζ from {torque.loops[0].damping_ratio:g} to {torque.loops[-1].damping_ratio:g}): the settling time "
               f"needs ζ = {by_settling.damping_ratio:.2f} ({by_settling.overshoot_pct:.0f} % overshoot), and then "
               f"the delay is {1e3 * by_settling.delay_time_s:.1f} ms; the delay needs "
-              f"ζ = {by_delay.damping_ratio:.2f}, and then the loop settles in {1e3 * by_delay.settling_time_s:.1f} ms. No second-order loop (nor a "
+              f"ζ = {by_delay.damping_ratio:.2f}, and then the loop settles in "
+              f"{1e3 * by_delay.settling_time_s:.1f} ms. No second-order loop (nor a "
               f"first-order one, which settles in {1e3 * first_order_settling_s(torque.bandwidth_hz):.1f} ms at "
               f"{torque.bandwidth_hz:g} Hz) meets the three."]
     tl = torque.tailed
@@ -216,7 +217,8 @@ def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, torque: Torque
         lines[-1] += (f" A fast loop with a slow tail, [(1 − b)/(1 + s τ_f) + b/(1 + s τ_s)] e^(−s T_d), does, "
                       f"with a dead time T_d of {1e3 * tl.dead_time_s:g} ms (the smallest on a 0.5 ms grid at "
                       "which the fit is exact; the digital loop's sample and computation delay, which the thesis "
-                      f"does not give): τ_f = {1e3 * tl.fast_time_constant_s:.2f} ms, b = {tl.tail_fraction:.3f}, τ_s = {1e3 * tl.slow_time_constant_s:.1f} ms. That is "
+                      f"does not give): τ_f = {1e3 * tl.fast_time_constant_s:.2f} ms, b = {tl.tail_fraction:.3f}, "
+                      f"τ_s = {1e3 * tl.slow_time_constant_s:.1f} ms. That is "
                       "the shape a PI loop with a slow integral and a loop delay gives: the torque-loop law to fit.")
     else:
         lines[-1] += (f" Nor does a fast loop with a slow tail with up to {1e3 * tl.dead_time_s:g} ms of dead time "
