@@ -378,37 +378,28 @@ class DriveBank:
         return v.tolist()
 
     # ----------------------------------------------------------------------------------- commands
-    def set_enabled(self, enabled: Sequence[bool] | np.ndarray) -> None:
-        """Enable or disable each bridge. A faulted joint stays open until ``reset_faults``."""
-        e = np.asarray(enabled, dtype=bool)
-        if e.shape != (self._n,):
-            raise ValueError(f"expected {self._n} enable flags, got shape {e.shape}")
-        for j, flag in zip(self._joints, e.tolist()):
-            j.enabled = flag
+    def _set_flags(self, values: Sequence[bool] | np.ndarray, attribute: str, what: str) -> None:
+        flags = np.asarray(values, dtype=bool)
+        if flags.shape != (self._n,):
+            raise ValueError(f"expected {self._n} {what} flags, got shape {flags.shape}")
+        for j, flag in zip(self._joints, flags.tolist()):
+            setattr(j, attribute, flag)
             j.refresh()
         self._status = None
+
+    def set_enabled(self, enabled: Sequence[bool] | np.ndarray) -> None:
+        """Enable or disable each bridge. A faulted joint stays open until ``reset_faults``."""
+        self._set_flags(enabled, "enabled", "enable")
 
     def set_shorted(self, shorted: Sequence[bool] | np.ndarray) -> None:
         """While a joint's bridge is disabled, short its windings (dynamic braking) instead of
         opening them; a fault opens the bridge regardless."""
-        s = np.asarray(shorted, dtype=bool)
-        if s.shape != (self._n,):
-            raise ValueError(f"expected {self._n} shorted-winding flags, got shape {s.shape}")
-        for j, flag in zip(self._joints, s.tolist()):
-            j.shorted = flag
-            j.refresh()
-        self._status = None
+        self._set_flags(shorted, "shorted", "shorted-winding")
 
     def set_brake_released(self, released: Sequence[bool] | np.ndarray) -> None:
         """Manual brake release per joint (the coil energised with the bridge open), so a disabled
         joint moves freely; a fault re-applies the brake regardless."""
-        r = np.asarray(released, dtype=bool)
-        if r.shape != (self._n,):
-            raise ValueError(f"expected {self._n} brake-release flags, got shape {r.shape}")
-        for j, flag in zip(self._joints, r.tolist()):
-            j.brake_release = flag
-            j.refresh()
-        self._status = None
+        self._set_flags(released, "brake_release", "brake-release")
 
     def reset_faults(self) -> None:
         """Clear latched faults; over-temperature re-latches while the winding is above fault_c."""

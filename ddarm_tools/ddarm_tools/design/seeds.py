@@ -117,13 +117,16 @@ def _pct(value: float, spec: str) -> str:
     return format(value, spec) if math.isfinite(value) else "—"
 
 
-def write_csv(rows: list[Comparison], path: Path) -> None:
+def write_table_csv(path: Path, columns: tuple[str, ...], rows: list[list[str]]) -> None:
     with open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(CSV_COLUMNS)
-        for r in rows:
-            writer.writerow([r.seed.quantity, r.seed.unit, repr(r.seed.seed_value), format_value(r.ours),
-                             _pct(r.error_pct, ".2f"), r.verdict, r.seed.source])
+        writer.writerow(columns)
+        writer.writerows(rows)
+
+
+def write_csv(rows: list[Comparison], path: Path) -> None:
+    write_table_csv(path, CSV_COLUMNS, [[r.seed.quantity, r.seed.unit, repr(r.seed.seed_value), format_value(r.ours),
+                                         _pct(r.error_pct, ".2f"), r.verdict, r.seed.source] for r in rows])
 
 
 def footnoted_table(header: list[str], rows: list[tuple[list[str], str]]) -> str:

@@ -10,7 +10,6 @@ states them: all at or below the envelope, and each 5 Hz row above its 0.5 Hz ro
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import sys
@@ -20,7 +19,7 @@ import yaml
 
 from ddarm_tools.design.arms import tools_config_dir
 from ddarm_tools.design.report import cell
-from ddarm_tools.design.seeds import Comparison, footnoted_table, format_value, load_seed_values
+from ddarm_tools.design.seeds import Comparison, footnoted_table, format_value, load_seed_values, write_table_csv
 
 from . import seed_checks
 from .definition import ExperimentError, list_experiments, load_experiment
@@ -52,14 +51,10 @@ CSV_COLUMNS = ("quantity", "unit", "seed_value", "ours", "error_pct", "error_db"
 
 
 def write_csv(rows: list[ThesisRow], path: Path) -> None:
-    with open(path, "w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(CSV_COLUMNS)
-        for r in rows:
-            writer.writerow([r.seed.quantity, r.seed.unit, repr(r.seed.seed_value), format_value(r.ours),
-                             f"{r.error_pct:.2f}" if math.isfinite(r.error_pct) else "",
-                             f"{r.error_db:.2f}" if math.isfinite(r.error_db) else "",
-                             r.role.role, r.verdict, r.seed.source])
+    write_table_csv(path, CSV_COLUMNS, [[r.seed.quantity, r.seed.unit, repr(r.seed.seed_value), format_value(r.ours),
+                                         f"{r.error_pct:.2f}" if math.isfinite(r.error_pct) else "",
+                                         f"{r.error_db:.2f}" if math.isfinite(r.error_db) else "",
+                                         r.role.role, r.verdict, r.seed.source] for r in rows])
 
 
 def markdown_table(rows: list[ThesisRow]) -> str:
