@@ -127,7 +127,7 @@ class _JointDrive:
                  "r", "lam", "i0_decay", "sub_decay_loop", "sub_decay_rail",
                  "x", "i0", "power_sum_w", "enabled", "faults", "on", "limit", "derate",
                  "temperature_c", "has_current", "brake_anchor", "brake_fresh", "brake_release", "shorted",
-                 "braking")
+                 "braking", "brake_open")
 
     def __init__(self, cfg: JointDriveConfig, dt: float, n_sub: int):
         m = cfg.model
@@ -197,14 +197,12 @@ class _JointDrive:
             self.faults |= DriveFault.OVER_TEMPERATURE
         self.refresh()
 
-    @property
-    def brake_open(self) -> bool:
-        """The coil holds the brake open while the drive runs, or on a manual release; a fault
-        always lets the spring apply it."""
-        return self.on or (self.brake_release and self.faults == DriveFault.NONE)
-
     def refresh(self) -> None:
+        """Derived flags, after any change of enabled, faults, brake release, shorting or temperature."""
         self.on = self.enabled and self.faults == DriveFault.NONE
+        # the coil holds the brake open while the drive runs, or on a manual release; a fault
+        # always lets the spring apply it
+        self.brake_open = self.on or (self.brake_release and self.faults == DriveFault.NONE)
         # a fault opens the bridge whatever it was told: no dynamic braking then
         self.braking = self.shorted and not self.on and self.faults == DriveFault.NONE
         self.limit = self.i_inst * self.derate if self.on else 0.0
