@@ -64,6 +64,12 @@ class Topic:
         return [self.name_for(j) for j in joints] if self.per_joint else [self.pattern]
 
     @property
+    def per_tick(self) -> bool:
+        """Stamped with every simulation tick (its rate says "every tick" or "every matched tick"):
+        a stamp missing between two others is a message missing from a recording."""
+        return self.rate.startswith(("every tick", "every matched tick"))
+
+    @property
     def documented_name(self) -> str:
         """As docs/INTERFACES.md writes it: ``<joint>`` for the joint."""
         return self.pattern.replace("{joint}", "<joint>")

@@ -29,7 +29,7 @@ from ddarm_description import topics as T
 from ddarm_description.ros_node import StartupError, run_node
 
 from .bag import BagError, BagWriter, QosDuration, QosProfileRecord, TopicSpec, WriterOptions
-from .bag.continuity import STAMPED_TYPES, StampContinuity, stamp_ns
+from .bag.continuity import STAMPED_TYPES, StampContinuity, per_tick_losses, stamp_ns
 from .bag.writer import COMPRESSIONS, MIN_CHUNK_SIZE_BYTES
 
 NODE_NAMESPACE, NODE_NAME = T.RECORDER_NODE.rsplit("/", 1)
@@ -265,17 +265,8 @@ class RecorderNode(Node):
             self.destroy_subscription(sub)
         meta = self._writer.close()
         counts = self._writer.counts()
-        # stamp gaps of the per-tick topics (those stamped every /clock period): a diagnostic published
-        # on a timer has no fixed step to miss
-        clock = self._continuity.get(T.CLOCK.name)
-        tick_ns = clock.period_ns if clock is not None else None
-        per_tick = {t: c for t, c in sorted(self._continuity.items()) if tick_ns is not None and c.period_ns == tick_ns}
-        gaps = {t: {"missing": c.missing, "gaps": c.gaps} for t, c in per_tick.items() if c.missing}
-        # a per-tick topic whose last stamp is older than the newest per-tick stamp lacks the ticks in
-        # between (the tick in flight when the graph stopped may lack its answers: at most 1 each)
-        newest = max((c.last_ns for c in per_tick.values()), default=0)
-        lost = {t: c.missing + (newest - c.last_ns) // tick_ns for t, c in per_tick.items()}
-        lost = {t: n for t, n in lost.items() if n}
+        per_tick = {name for topic in T.TOPICS if topic.per_tick for name in topic.names()}
+        lost, gaps = per_tick_losses(self._continuity, per_tick, T.CLOCK.name)
         report = {"bag": str(self.config.bag_dir), "stopped_by": reason, "message_count": meta.message_count,
                   "duration_s": meta.duration_ns * 1e-9,
                   "topics": {spec.name: {"type": spec.type, "messages": n} for spec, n in meta.topics},

@@ -43,3 +43,35 @@ def test_missing_stamps_are_counted(ticks, missing, gaps):
     for k in ticks:
         c.observe(k * 1_000_000)
     assert (c.missing, c.gaps) == (missing, gaps)
+
+
+def _observed(ticks, period_ms=1):
+    c = StampContinuity()
+    for k in ticks:
+        c.observe(k * period_ms * 1_000_000)
+    return c
+
+
+def test_losses_count_only_per_tick_topics_against_the_clock():
+    """The one-hour soak's false alarms: a timer-driven diagnostic whose stamps were once a tick
+    apart (then 100 ticks) is not per-tick; the commander's references, stamped a tick ahead of
+    the clock, are not behind it, so no other topic is 'one tick short'; a servo that fell silent
+    is short by the ticks since its last message."""
+    from ddarm_tools.bag.continuity import per_tick_losses
+    continuity = {"/clock": _observed(range(1000)), "/ddarm/joint_states": _observed(range(1000)),
+                  "/ddarm/commander/references": _observed(range(1001)),
+                  "/ddarm/estimator/status": _observed([0, 1] + list(range(100, 1000, 100))),
+                  "/ddarm/joint2/current_command/stamped": _observed(list(range(500)) + list(range(510, 990)))}
+    per_tick = {"/clock", "/ddarm/joint_states", "/ddarm/commander/references",
+                "/ddarm/joint2/current_command/stamped"}
+    lost, gaps = per_tick_losses(continuity, per_tick, "/clock")
+    assert lost == {"/ddarm/joint2/current_command/stamped": 10 + 10}
+    assert gaps == {"/ddarm/joint2/current_command/stamped": {"missing": 10, "gaps": 1}}
+
+
+def test_the_registry_marks_the_per_tick_topics():
+    from ddarm_description import topics as T
+    per_tick = {name for topic in T.TOPICS if topic.per_tick for name in topic.names()}
+    assert {"/clock", "/ddarm/joint_states", "/ddarm/joint1/phase_currents", "/ddarm/torque_estimates",
+            "/ddarm/commander/references", "/ddarm/joint3/current_command/stamped"} <= per_tick
+    assert not per_tick & {"/ddarm/estimator/status", "/ddarm/sim/drive_status", "/ddarm/joint1/servo_state"}

@@ -59,3 +59,22 @@ class StampContinuity:
         if periods > 1:
             self.gaps += 1
             self.missing += periods - 1
+
+
+def per_tick_losses(continuity: dict[str, StampContinuity], per_tick: set[str],
+                    clock_topic: str) -> tuple[dict[str, int], dict[str, dict[str, int]]]:
+    """(messages missing per per-tick topic, gaps per topic) of a recording, from each topic's
+    stamps: the gaps inside its record, plus the ticks between its last stamp and ``clock_topic``'s
+    last (a topic that fell silent before the clock did). Only the topics in ``per_tick`` count
+    (the registry's, ``Topic.per_tick``): a diagnostic on a timer has no fixed step to miss, even
+    when two of its stamps happen to be one tick apart. A topic stamped ahead of the clock (the
+    commander's references, a tick ahead) is not behind it."""
+    clock = continuity.get(clock_topic)
+    tick_ns = clock.period_ns if clock is not None else None
+    tracked = {t: c for t, c in sorted(continuity.items()) if t in per_tick}
+    gaps = {t: {"missing": c.missing, "gaps": c.gaps} for t, c in tracked.items() if c.missing}
+    if tick_ns is None or clock.last_ns is None:
+        return {t: c.missing for t, c in tracked.items() if c.missing}, gaps
+    lost = {t: c.missing + max(0, (clock.last_ns - c.last_ns) // tick_ns) if c.last_ns is not None else c.missing
+            for t, c in tracked.items()}
+    return {t: n for t, n in lost.items() if n}, gaps
