@@ -145,6 +145,8 @@ def test_cli_frequency_bandwidth(demo_bag, tmp_path):
     exact = wn * np.sqrt(1 - 2 * z**2 + np.sqrt(4 * z**4 - 4 * z**2 + 2))
     # whole-record estimate of a 10 s chirp with 0.2 % position noise: -0.7 % seen noise-free
     assert m["bandwidth_hz"] == pytest.approx(exact, rel=0.015)
+    # each joint answers its own thesis row (joint 3 is one of "the other motors" too)
+    assert set(m["thesis"]) == {"yt.bw.other"}
 
 
 def test_cli_open_loop_identification(demo_bag, tmp_path):

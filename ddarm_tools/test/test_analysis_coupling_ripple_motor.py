@@ -49,6 +49,18 @@ def test_coupling_rejects_a_frozen_axis_and_a_short_record():
         cp.coupling_ratio(t, np.sin(2 * np.pi * 5 * t), np.sin(t), 0.5)
 
 
+def test_a_frozen_axis_with_a_known_resolution_is_a_bound_not_a_ratio():
+    """The ideal decoupled arm's passive axis in the ground truth does not move at all: the
+    coupling is below 20 log10(resolution / active p-p), reported as that bound."""
+    t = np.arange(0, 1, 1 / FS)
+    active = 0.08 * np.sin(2 * np.pi * 5 * t)
+    r = cp.coupling_ratio(t, active, np.full_like(t, 1.5707963267948966), 5.0, resolution=2.2e-16)
+    assert r.upper_bound and r.passive_peak_to_peak == 0.0
+    assert r.ratio_db == r.fundamental_ratio_db == pytest.approx(20 * np.log10(2.2e-16 / np.ptp(active)), rel=1e-3)
+    moving = cp.coupling_ratio(t, active, 1e-3 * active + 1.0, 5.0, resolution=2.2e-16)
+    assert not moving.upper_bound and moving.ratio_db == pytest.approx(-60.0, abs=0.1)
+
+
 def ripple_run(span_rad, samples=72_000, noise=0.0, seed=0):
     """Constant 50 Nm; the estimate carries 4 % at 18/rev and 3 % at 36/rev (the bl25 catalogue)."""
     theta = np.linspace(-1.0, -1.0 + span_rad, samples)

@@ -136,3 +136,20 @@ def test_reproduce_thesis_through_the_dispatcher(tmp_path, capsys):
     assert main(["reproduce-thesis", "--out", str(tmp_path), "--table-only", "motor_constant"]) == 0
     assert "motor constant" in capsys.readouterr().out
     assert (tmp_path / "reproduction" / "thesis.csv").exists()
+
+
+def test_every_bandwidth_experiment_answers_the_row_its_joints_analysis_reports():
+    """A row answered by an analysis's own thesis value must be the one that analysis reports for
+    that joint (bandwidth_joint3 once named a row the frequency analysis never wrote)."""
+    from ddarm_tools.analysis.commands import BANDWIDTH_ROWS
+    checked = 0
+    for name in list_experiments():
+        e = load_experiment(name)
+        for analysis in e.analyses:
+            if analysis.command != "frequency" or "--output" in analysis.args:
+                continue
+            joint = analysis.args[analysis.args.index("--joint") + 1]
+            rows = [row for row, source in e.rows.items() if source == "frequency"]
+            assert rows == [BANDWIDTH_ROWS[joint]], name
+            checked += 1
+    assert checked == 3, "bandwidth_base, bandwidth_joint2, bandwidth_joint3"

@@ -207,6 +207,10 @@ def _bode(report: Report, frf: fr.FrequencyResponse, title: str, unit: str, name
     report.figure(fig, name, f"{title}: magnitude, phase and coherence")
 
 
+BANDWIDTH_ROWS = {"joint1": "yt.bw.base", "joint2": "yt.bw.other", "joint3": "yt.bw.joint3"}
+"""The thesis row each joint's closed-loop bandwidth answers (§7.3.2: the base and "the other motors")."""
+
+
 def run_frequency(ctx: Context, report: Report, u_signal: Signal, y_signal: Signal, segment_s, skip_s: float):
     data = ctx.read([u_signal.topic, y_signal.topic])
     frf, _ = _frf(ctx, data, u_signal, y_signal, segment_s, skip_s)
@@ -222,8 +226,8 @@ def run_frequency(ctx: Context, report: Report, u_signal: Signal, y_signal: Sign
                                        ["phase at the bandwidth", f"{bw.phase_at_bandwidth_deg:.1f}°"]])
     if y_signal.field == "effort":
         thesis_table(report, [("yt.torque.bandwidth", bw.bandwidth_hz)])
-    else:
-        thesis_table(report, [("yt.bw.base" if ctx.joint == "joint1" else "yt.bw.other", bw.bandwidth_hz)])
+    elif ctx.joint in BANDWIDTH_ROWS:
+        thesis_table(report, [(BANDWIDTH_ROWS[ctx.joint], bw.bandwidth_hz)])
     _bode(report, frf, f"Closed-loop frequency response, {ctx.joint}", "", "bode")
     return bw
 
@@ -293,16 +297,25 @@ def run_coupling(ctx: Context, report: Report, active: str, passive: list[str], 
         raise AnalysisInputError(f"joint {active} cannot be both active and passive")
     data = ctx.read([signal.topic])
     t, a = ctx.samples(data, signal, active)
-    results = {p: cp.coupling_ratio(t, a, ctx.samples(data, signal, p)[1], frequency_hz, skip_s) for p in passive}
+    results = {}
+    for p in passive:
+        values = ctx.samples(data, signal, p)[1]
+        # the ground truth is a double: an axis that does not move is still below its spacing
+        resolution = float(np.spacing(np.max(np.abs(values)))) if signal.topic == bagio.TRUE_JOINT_STATES else None
+        results[p] = cp.coupling_ratio(t, a, values, frequency_hz, skip_s, resolution)
     report.metrics.update(active=active, signal=str(signal), passive={p: _metrics(r) for p, r in results.items()})
     first = next(iter(results.values()))
     report.text(f"Active axis `{active}` driven at {first.frequency_hz:.4g} Hz; `{signal}` on {first.periods} whole "
                 f"periods ({first.window_s[0]:.3f}-{first.window_s[1]:.3f} s), mean removed. Coupling = "
                 "20 log10(peak-to-peak passive / peak-to-peak active), as Table 7-II. The ratio at the excitation "
                 "frequency (sine fit) ignores drift and noise of the free passive axis.")
+    bound = "< " if any(r.upper_bound for r in results.values()) else ""
     report.table(["passive axis", "peak-to-peak", "coupling (p-p)", "coupling at f"],
-                 [[p, f"{r.passive_peak_to_peak:.4g}", f"{r.ratio_db:.1f} dB", f"{r.fundamental_ratio_db:.1f} dB"]
-                  for p, r in results.items()])
+                 [[p, f"{r.passive_peak_to_peak:.4g}", f"{'< ' if r.upper_bound else ''}{r.ratio_db:.1f} dB",
+                   f"{'< ' if r.upper_bound else ''}{r.fundamental_ratio_db:.1f} dB"] for p, r in results.items()])
+    if bound:
+        report.text("A passive axis marked < did not move at all over the analysed periods: its coupling is "
+                    "below the bound at the signal's resolution (the spacing of double-precision values).")
     thesis_table(report, [("yt.coupling.worst", max(r.ratio_db for r in results.values()))])
     keep = (t >= first.window_s[0]) & (t <= first.window_s[1])
     fig, axes = plt.subplots(len(results) + 1, 1, figsize=(7.0, 2.4 * (len(results) + 1)), sharex=True)

@@ -6,7 +6,10 @@ each taken on the same whole number of excitation periods at the end of the reco
 start transient) with its mean removed, as Table 7-II does. Because a peak-to-peak value also
 counts any drift or noise of the free-floating passive axis, the ratio of the amplitudes at the
 excitation frequency (least-squares sine fit with an offset and a linear drift) is reported
-beside it.
+beside it. A passive axis that does not move at all gives no ratio, only a bound: given the
+signal's ``resolution`` (the simulator's ground truth: the spacing of double-precision values at
+the angle), both ratios are that bound, 20 log10(resolution / peak-to-peak active), marked
+``upper_bound``; without one it is an error (a quantised signal stuck on one count).
 """
 from __future__ import annotations
 
@@ -28,6 +31,8 @@ class CouplingResult:
     passive_peak_to_peak: float
     ratio_db: float
     fundamental_ratio_db: float
+    upper_bound: bool = False
+    """The passive axis did not move at all: both ratios are the bound at the signal's resolution."""
 
 
 def dominant_frequency_hz(time_s, values) -> float:
@@ -59,9 +64,10 @@ def _sine_fit(time_s: np.ndarray, values: np.ndarray, frequency_hz: float) -> tu
 
 
 def coupling_ratio(time_s, active, passive, frequency_hz: float | None = None,
-                   skip_s: float = 0.0) -> CouplingResult:
+                   skip_s: float = 0.0, resolution: float | None = None) -> CouplingResult:
     """Passive/active coupling in dB (module docstring). ``frequency_hz`` defaults to the dominant
-    frequency of the active axis; ``skip_s`` drops the start of the record."""
+    frequency of the active axis; ``skip_s`` drops the start of the record; ``resolution`` (same
+    unit as the signals) bounds a passive axis that does not move at all."""
     time_s = finite_signal(time_s, "time", min_samples=16)
     active = finite_signal(active, "active axis", min_samples=16)
     passive = finite_signal(passive, "passive axis", min_samples=16)
@@ -85,11 +91,15 @@ def coupling_ratio(time_s, active, passive, frequency_hz: float | None = None,
     ptp_a, ptp_p = float(np.ptp(a)), float(np.ptp(p))
     if ptp_a == 0.0:
         raise AnalysisInputError("the active axis does not move")
+    window = (float(t[0]), float(t[-1]))
     if ptp_p == 0.0:
-        raise AnalysisInputError("the passive axis does not move at all (quantised to one value?): "
-                                 "coupling is below the sensor resolution")
+        if resolution is None or not resolution > 0.0:
+            raise AnalysisInputError("the passive axis does not move at all (quantised to one value?): "
+                                     "coupling is below the sensor resolution")
+        bound = float(20.0 * np.log10(resolution / ptp_a))
+        return CouplingResult(float(frequency_hz), periods, window, ptp_a, 0.0, bound, bound, upper_bound=True)
     amp_a, amp_p = _sine_fit(t, a, frequency_hz)[0], _sine_fit(t, p, frequency_hz)[0]
-    return CouplingResult(frequency_hz=float(frequency_hz), periods=periods, window_s=(float(t[0]), float(t[-1])),
+    return CouplingResult(frequency_hz=float(frequency_hz), periods=periods, window_s=window,
                           active_peak_to_peak=ptp_a, passive_peak_to_peak=ptp_p,
                           ratio_db=float(20.0 * np.log10(ptp_p / ptp_a)),
                           fundamental_ratio_db=float(20.0 * np.log10(max(amp_p, 1e-300) / amp_a)))
