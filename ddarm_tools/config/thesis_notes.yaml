@@ -16,14 +16,19 @@ yt.stiffness.other: >-
   Model choice, as for the base: Kp from the design rule, reach 0.75 m assumed; this is the
   stiffness along the downward force at that configuration.
 yt.tip.accel: >-
-  Model choice: the slew's acceleration limit follows a stated rule, half the peak-torque
-  acceleration 660 Nm / h11 (83.7 rad/s^2, i.e. 63 m/s^2 along the path at 0.75 m); the peak is set
-  by the servo's transient when the trapezoid switches from cruise to braking. The thesis's
-  52 m/s^2 is read as the acceleration along the path (SOURCES §3B-13).
+  Measured as fig. 7-6 does, the slope of the speed ramp (20-80 % of the peak speed): 62.7 m/s^2,
+  the trapezoid's own acceleration, 83.7 rad/s^2 at 0.75 m (62.8 m/s^2), which a stated rule sets
+  to half the peak-torque acceleration 660 Nm / h11. The thesis's 52 m/s^2 (69.3 rad/s^2 at 0.75
+  m) is a slower profile or a larger h11: the slew ran below the drive's limit (the report's
+  check: the base bandwidth at 90 degrees span needs 3.18 times the slew's acceleration). Until
+  2026-12-18 this row was the peak tangential acceleration, 98.8 m/s^2, the servo's transient when
+  the trapezoid switches to braking, which fig. 7-6 does not measure.
 yt.bw.base: >-
-  The base's sweep ripples by about ±2 dB below the roll-off (the 0.5 rad chirp reaches the
-  current clamp), so the half-power crossing sits between 3.4 Hz (first touch) and 4.2 Hz (the
-  sustained fall that ddarm-analyze reports).
+  At about 90 degrees span (a 0.785 rad chirp) the base is torque-limited: a sine at the measured
+  -3 dB point, 2.54 Hz, needs 508 Nm at a peak speed of 8.9 rad/s (h11 = 3.59 kg m^2 here), about
+  what the bl35 drive gives at that speed (603 Nm at rest, 411 Nm at 10 rad/s,
+  docs/DRIVE_MODEL.md); the thesis's 3.17 Hz would need 792 Nm. At 0.5 rad (the row until
+  2026-12-18) it read 4.18 Hz.
 yt.cal.cw: >-
   Seed inconsistency in the units: the thesis never gives its current sensors' V/A gain (SOURCES
   §3B-10); our catalogue's 0.3 V/A gives 1.5 · 0.3 V/A / 7.67 Nm/A = 0.0587 V/Nm for the 25 cm
@@ -43,25 +48,107 @@ yt.ripple.corrected: >-
   has, so what is left is noise and quantisation (target was <= ±2 %). The row is the
   angle-binned curve (0.5° bins, which average the noise); single samples stay within ±0.89 %.
 yt.coupling.worst: >-
-  Model choice: the simulated linkage is rigid, frictionless and exactly balanced, so the decoupled
-  arm's H is diagonal to rounding and the passive axis does not move at all. The thesis's -31 to
-  -59 dB come from what a real arm adds (friction, flexibility, cables, imperfect balance). The
-  unbalanced variant shows the coupling that a mass-balance error produces.
-# Table 7-II rows: the same model choice
-yt.t72.m2m1.95.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
-yt.t72.m2m1.95.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
-yt.t72.m2m1.110.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
-yt.t72.m2m1.110.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
-yt.t72.m2m1.130.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
-yt.t72.m2m1.130.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
-yt.t72.m2m1.140.0p5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
-yt.t72.m2m1.140.5hz: The decoupled linkage itself does not couple; what is measured is the unservoed joint 2's own slow drift (held only by gravity feed-forward, neutral equilibrium) leaking into the excitation bin. The unbalanced arm's runs are 21-73 dB higher (table of the unbalanced arm).
-yt.t72.m2base.95.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2base.95.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2base.110.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m2base.110.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m1base.95.0p5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
-yt.t72.m1base.95.5hz: The rigid, exactly balanced simulated linkage does not couple (see the worst-coupling row); the unbalanced arm's runs show what an imbalance gives.
+  Model choice: the simulated linkage is rigid, frictionless and exactly balanced, so the
+  decoupled arm's H is diagonal to rounding. The worst row, -46.8 dB, is the unservoed joint 2's
+  own drift at 130 and 140 degrees (held only by gravity feed-forward), not coupling. The thesis's
+  -31 to -59 dB come from what a real arm adds; the report's checks show that a balance error
+  alone gives neither Table 7-II's configuration trend nor its frequency trend, and the unbalanced
+  variant shows what a balance error gives.
+# Table 7-II rows: the same model choice (the decoupled arm)
+yt.t72.m2m1.95.0p5hz: >-
+  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
+  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
+  bound at the double's spacing, about -300 dB (the 95 degree rows, 110 degrees at 5 Hz: with the
+  exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift leaks
+  into the excitation bin (about -47 dB at 0.5 Hz and -95 dB at 5 Hz at 130 and 140 degrees, -127
+  dB at 110 degrees, 0.5 Hz). The unbalanced arm's runs are 23-270 dB higher (table of the
+  unbalanced arm).
+yt.t72.m2m1.95.5hz: >-
+  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
+  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
+  bound at the double's spacing, about -300 dB (the 95 degree rows, 110 degrees at 5 Hz: with the
+  exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift leaks
+  into the excitation bin (about -47 dB at 0.5 Hz and -95 dB at 5 Hz at 130 and 140 degrees, -127
+  dB at 110 degrees, 0.5 Hz). The unbalanced arm's runs are 23-270 dB higher (table of the
+  unbalanced arm).
+yt.t72.m2m1.110.0p5hz: >-
+  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
+  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
+  bound at the double's spacing, about -300 dB (the 95 degree rows, 110 degrees at 5 Hz: with the
+  exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift leaks
+  into the excitation bin (about -47 dB at 0.5 Hz and -95 dB at 5 Hz at 130 and 140 degrees, -127
+  dB at 110 degrees, 0.5 Hz). The unbalanced arm's runs are 23-270 dB higher (table of the
+  unbalanced arm).
+yt.t72.m2m1.110.5hz: >-
+  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
+  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
+  bound at the double's spacing, about -300 dB (the 95 degree rows, 110 degrees at 5 Hz: with the
+  exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift leaks
+  into the excitation bin (about -47 dB at 0.5 Hz and -95 dB at 5 Hz at 130 and 140 degrees, -127
+  dB at 110 degrees, 0.5 Hz). The unbalanced arm's runs are 23-270 dB higher (table of the
+  unbalanced arm).
+yt.t72.m2m1.130.0p5hz: >-
+  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
+  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
+  bound at the double's spacing, about -300 dB (the 95 degree rows, 110 degrees at 5 Hz: with the
+  exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift leaks
+  into the excitation bin (about -47 dB at 0.5 Hz and -95 dB at 5 Hz at 130 and 140 degrees, -127
+  dB at 110 degrees, 0.5 Hz). The unbalanced arm's runs are 23-270 dB higher (table of the
+  unbalanced arm).
+yt.t72.m2m1.130.5hz: >-
+  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
+  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
+  bound at the double's spacing, about -300 dB (the 95 degree rows, 110 degrees at 5 Hz: with the
+  exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift leaks
+  into the excitation bin (about -47 dB at 0.5 Hz and -95 dB at 5 Hz at 130 and 140 degrees, -127
+  dB at 110 degrees, 0.5 Hz). The unbalanced arm's runs are 23-270 dB higher (table of the
+  unbalanced arm).
+yt.t72.m2m1.140.0p5hz: >-
+  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
+  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
+  bound at the double's spacing, about -300 dB (the 95 degree rows, 110 degrees at 5 Hz: with the
+  exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift leaks
+  into the excitation bin (about -47 dB at 0.5 Hz and -95 dB at 5 Hz at 130 and 140 degrees, -127
+  dB at 110 degrees, 0.5 Hz). The unbalanced arm's runs are 23-270 dB higher (table of the
+  unbalanced arm).
+yt.t72.m2m1.140.5hz: >-
+  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
+  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
+  bound at the double's spacing, about -300 dB (the 95 degree rows, 110 degrees at 5 Hz: with the
+  exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift leaks
+  into the excitation bin (about -47 dB at 0.5 Hz and -95 dB at 5 Hz at 130 and 140 degrees, -127
+  dB at 110 degrees, 0.5 Hz). The unbalanced arm's runs are 23-270 dB higher (table of the
+  unbalanced arm).
+yt.t72.m2base.95.0p5hz: >-
+  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
+  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
+  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
+  show what an imbalance gives.
+yt.t72.m2base.95.5hz: >-
+  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
+  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
+  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
+  show what an imbalance gives.
+yt.t72.m2base.110.0p5hz: >-
+  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
+  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
+  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
+  show what an imbalance gives.
+yt.t72.m2base.110.5hz: >-
+  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
+  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
+  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
+  show what an imbalance gives.
+yt.t72.m1base.95.0p5hz: >-
+  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
+  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
+  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
+  show what an imbalance gives.
+yt.t72.m1base.95.5hz: >-
+  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
+  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
+  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
+  show what an imbalance gives.
 yt.torque.delay: >-
   Model choice: our torque loop is the servo's PI on the torque estimate (torque_loop_gain 0.5,
   integral time = the design lag of docs/CONTROL.md) at the 1 ms servo period, around the fig. 7-3
@@ -86,3 +173,10 @@ yt.ol.slow: >-
 yt.ol.fast: >-
   Inferred from the loaded fit as for the slow pole; the fast pole barely moves with the load
   (the thesis says the same), here 74.5 Hz loaded against 71.4 Hz inferred.
+yt.bw.other: >-
+  Torque-limited at about 90 degrees span: joint 2 (h22 = 2.01 kg m^2) at 3.1 Hz would need 424
+  Nm, twice what its bl25 drive gives (209 Nm at rest, 174 Nm at 10 rad/s); at the measured 2.22
+  Hz it needs 218 Nm. Joint 3 (h33 = 0.76 kg m^2) needs 161 Nm at 3.1 Hz and reaches 3.42 Hz. The
+  thesis gives neither inertia; with ours one bandwidth for 'the other motors' at this span cannot
+  hold for both. At 0.5 rad from (0, 90, -10) degrees (the row until 2026-12-18) joint 2 read 2.57
+  Hz.
