@@ -11,7 +11,7 @@ from ddarm_description.paths import config_dir
 
 def test_shipped_sets():
     assert set(list_arms()) == {"mit_3dof", "mit_3dof_unbalanced", "kd_type1", "kd_type2", "kd_type3",
-                                "prototype1_fivebar", "kd_lab_arm", "kd_lab_arm_2_32"}
+                                "prototype1_fivebar", "kd_lab_arm", "kd_lab_arm_2_32", "mit_3dof_unbalanced_friction"}
 
 
 def test_mit_design_targets():

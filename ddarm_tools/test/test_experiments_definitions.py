@@ -4,7 +4,7 @@ import yaml
 
 from ddarm_tools.design.seeds import load_seed_values
 from ddarm_tools.experiments.definition import ExperimentError, list_experiments, load_experiment
-from ddarm_tools.experiments.reproduce import VARIANT_SUFFIX, build_table, seed_file
+from ddarm_tools.experiments.reproduce import FRICTION_SUFFIX, VARIANT_SUFFIX, build_table, seed_file
 from ddarm_tools.experiments.runner import _lookup
 
 
@@ -16,9 +16,11 @@ def test_every_shipped_experiment_loads_and_names_real_seed_rows():
         e = load_experiment(name)
         assert e.short_duration_s <= e.duration_s
         # a variant row: the seed row's quantity on another arm, shown beside it (not compared)
-        base = {r.removesuffix(VARIANT_SUFFIX) for r in e.rows}
+        base = {r.removesuffix(VARIANT_SUFFIX).removesuffix(FRICTION_SUFFIX) for r in e.rows}
         assert base <= seeds, f"{name}: rows not in the seed file: {base - seeds}"
-        assert all(r.endswith(VARIANT_SUFFIX) for r in e.rows) == name.endswith("_unbalanced") or not e.rows
+        for suffix in (VARIANT_SUFFIX, FRICTION_SUFFIX):
+            expected = name.endswith("_" + suffix[1:])
+            assert all(r.endswith(suffix) for r in e.rows) == expected or not e.rows, name
 
 
 def _write(tmp_path, data):
@@ -153,3 +155,13 @@ def test_every_bandwidth_experiment_answers_the_row_its_joints_analysis_reports(
             assert rows == [BANDWIDTH_ROWS[joint]], name
             checked += 1
     assert checked == 3, "bandwidth_base, bandwidth_joint2, bandwidth_joint3"
+
+
+def test_friction_rows_are_a_variant_beside_the_unbalanced_ones(tmp_path):
+    rows, _ = build_table({"yt.t72.m2m1.95.5hz": -297.6, "yt.t72.m2m1.95.5hz.unbalanced": -40.3,
+                           "yt.t72.m2m1.95.5hz.friction": -10.0}, {}, tmp_path)
+    worst = next(r for r in rows if r.seed.id == "yt.coupling.worst")
+    assert worst.ours == -297.6, "a variant never enters the decoupled arm's worst coupling"
+    text = (tmp_path / "thesis.md").read_text()
+    assert "| coupling motor 2 → motor 1, 95°, 5 Hz | -31 | -40.3 | -10 |" in text
+    assert "| unbalanced with friction | 1 of 1 |" not in text and "| unbalanced with friction | 0 of 1 |" in text

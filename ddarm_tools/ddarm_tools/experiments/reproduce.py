@@ -38,12 +38,21 @@ TABLE_7_II_PREFIX = "yt.t72."
 WORST_COUPLING = "yt.coupling.worst"
 VARIANT_SUFFIX = ".unbalanced"
 """A row id ``<seed id>.unbalanced`` is that quantity measured on ``mit_3dof_unbalanced``."""
+FRICTION_SUFFIX = ".friction"
+"""A row id ``<seed id>.friction``: measured on ``mit_3dof_unbalanced_friction`` (the unbalanced arm
+with dry friction on joint 2, a trial value: what friction does to Table 7-II, not an identification)."""
+VARIANT_SUFFIXES = (VARIANT_SUFFIX, FRICTION_SUFFIX)
+
+
+def is_variant(row_id: str) -> bool:
+    """A row measured on another arm than the decoupled one: shown beside the seed row, not compared."""
+    return row_id.endswith(VARIANT_SUFFIXES)
 
 
 def with_derived_rows(ours: dict[str, float]) -> dict[str, float]:
     """``ours`` plus the rows computed from measured ones: the worst (largest) Table 7-II coupling
     of the decoupled arm, whose runs answer the ``yt.t72.*`` rows."""
-    table = [v for k, v in ours.items() if k.startswith(TABLE_7_II_PREFIX) and not k.endswith(VARIANT_SUFFIX)]
+    table = [v for k, v in ours.items() if k.startswith(TABLE_7_II_PREFIX) and not is_variant(k)]
     return {**ours, WORST_COUPLING: max(table)} if table and WORST_COUPLING not in ours else dict(ours)
 
 
@@ -109,7 +118,7 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
     the table, verdict ``failed``, with the reason as their note."""
     ours = with_derived_rows(ours)
     failed = failed or {}
-    if any(row.startswith(TABLE_7_II_PREFIX) and not row.endswith(VARIANT_SUFFIX) for row in failed):
+    if any(row.startswith(TABLE_7_II_PREFIX) and not is_variant(row) for row in failed):
         # the worst coupling is the maximum over every Table 7-II row: with one missing it is not known
         ours.pop(WORST_COUPLING, None)
         failed = {**failed, WORST_COUPLING: "a Table 7-II experiment it is the maximum of failed"}
@@ -131,11 +140,13 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
             f"Fit rows within their band: {met['fit']} of {counts['fit']}; validation rows: "
             f"{met['validation']} of {counts['validation']}.", "", markdown_table(rows)]
     envelope = roles[WORST_COUPLING].at_most
-    decoupled = {k: v for k, v in ours.items() if not k.endswith(VARIANT_SUFFIX)}
+    decoupled = {k: v for k, v in ours.items() if not is_variant(k)}
     unbalanced = {k[:-len(VARIANT_SUFFIX)]: v for k, v in ours.items() if k.endswith(VARIANT_SUFFIX)}
+    friction = {k[:-len(FRICTION_SUFFIX)]: v for k, v in ours.items() if k.endswith(FRICTION_SUFFIX)}
     thesis = {s.id: s.seed_value for s in seeds}
     checks = [(name, table_7_ii_checks(values, envelope)) for name, values in
-              (("thesis", thesis), ("decoupled (mit_3dof)", decoupled), ("unbalanced", unbalanced))]
+              (("thesis", thesis), ("decoupled (mit_3dof)", decoupled), ("unbalanced", unbalanced),
+               ("unbalanced with friction", friction))]
     checks = [(name, c) for name, c in checks if c["envelope"][1]]
     if len(checks) > 1:
         text += ["", "## Table 7-II as the thesis states it", "",
@@ -155,6 +166,19 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
         for r in variants:
             u = ours[r.seed.id + VARIANT_SUFFIX]
             text.append(f"| {r.seed.quantity} | {r.seed.seed_value:g} | {r.ours:.4g} | {u:.4g} | {u - r.ours:+.1f} |")
+    with_friction = [r for r in rows if r.seed.id + FRICTION_SUFFIX in ours]
+    if with_friction:
+        text += ["", "## Dry friction on the passive joint (`mit_3dof_unbalanced_friction`)", "",
+                 "The unbalanced arm with 0.5 Nm of dry friction on joint 2, a trial value (not identified): "
+                 "at 0.5 Hz the coupling torque stays below the friction and the passive joint does not move "
+                 "(the bound at the double's spacing); at 5 Hz it is 80 times larger (A ω², 0.08 rad against "
+                 "0.1 rad) and the joint slips, "
+                 "the direction of Table 7-II's frequency trend, which a balance error alone does not give.", "",
+                 "| quantity | seed (dB) | unbalanced (dB) | unbalanced with friction (dB) |", "|---|---|---|---|"]
+        for r in with_friction:
+            u = ours.get(r.seed.id + VARIANT_SUFFIX, math.nan)
+            text.append(f"| {r.seed.quantity} | {r.seed.seed_value:g} | {format_value(u)} | "
+                        f"{format_value(ours[r.seed.id + FRICTION_SUFFIX])} |")
     if missing:
         text += ["", "Not measured by any experiment: " + ", ".join(f"`{m}`" for m in missing)]
     (out_dir / "thesis.md").write_text("\n".join(text) + "\n")
