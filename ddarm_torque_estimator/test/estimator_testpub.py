@@ -5,6 +5,13 @@ Publishes ``/ddarm/joint_states`` (joints 1-3, resolver angles) and ``/ddarm/<jo
 until the node subscribes to every topic, publishes ``--ticks`` ticks paced at ``--rate``, waits
 until every message is acknowledged, prints ``published N`` and exits. Exit 3: no subscriber.
 
+``--warmup``: first publish ticks one at a time until an estimate comes back, and only then the
+``--ticks`` measured ones (printing ``warmup W``: the measured ticks are W .. W + N - 1; the bad
+ones are chosen by tick, so W must stay below the first, 100, as it does: a few ticks). Our
+writers seeing the node's readers does not mean its readers have matched our writers: a volatile
+reader drops what arrives before (one tick lost that way failed CI). An estimate proves that all
+of its readers hear us.
+
 Modes: ``good``; ``bad`` = NaN counts on joint2 every NAN_EVERY ticks, joint3 stamped half a tick
 late on ticks [100, 110) (they never match), and a 2-element phase-current message for joint2 on
 ticks [200, 205) (malformed).
@@ -42,12 +49,16 @@ def main() -> None:
     p.add_argument("--seed", type=int, required=True)
     p.add_argument("--mode", choices=("good", "bad"), required=True)
     p.add_argument("--rate", type=float, default=1000.0)
+    p.add_argument("--warmup", action="store_true", help="ticks until an estimate comes back, then --ticks")
     a = p.parse_args()
     rclpy.init()
     node = rclpy.create_node("estimator_testpub")
     states = node.create_publisher(JointState, "/ddarm/joint_states", QOS)
     phases = {j: node.create_publisher(JointState, f"/ddarm/{j}/phase_currents", QOS) for j in JOINTS}
     pubs = [states, *phases.values()]
+    estimates = []
+    if a.warmup:
+        node.create_subscription(JointState, "/ddarm/torque_estimates", estimates.append, QOS)
     deadline = time.monotonic() + MATCH_TIMEOUT_S
     while not all(x.get_subscription_count() > 0 for x in pubs):
         if time.monotonic() > deadline:
@@ -55,23 +66,23 @@ def main() -> None:
             sys.exit(3)
         time.sleep(0.005)
     the_chains = chains()
-    samples = [tick_sample(k, a.seed, the_chains) for k in range(a.ticks)]
+    first = 0
+    while a.warmup and not estimates:
+        if time.monotonic() > deadline:
+            print("no estimate within the timeout", flush=True)
+            sys.exit(3)
+        publish_tick(states, phases, tick_sample(first, a.seed, the_chains), first, "good")
+        first += 1
+        end = time.monotonic() + 0.01
+        while not estimates and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.002)
+    if a.warmup:
+        print(f"warmup {first}", flush=True)
+    samples = [tick_sample(k, a.seed, the_chains) for k in range(first, first + a.ticks)]
     period = 1.0 / a.rate
     start = time.perf_counter()
     for k, s in enumerate(samples):
-        angles = [s.resolver_rad.get(j, 0.0) for j in ALL_JOINTS]
-        states.publish(joint_state(s.stamp_ns, ALL_JOINTS, angles))
-        for j in JOINTS:
-            counts = list(s.adc_counts[j])
-            stamp = s.stamp_ns
-            if a.mode == "bad":
-                if j == "joint2" and is_nan_tick(k):
-                    counts[1] = float("nan")
-                if j == "joint3" and k in UNMATCHED_TICKS:
-                    stamp += 500_000
-                if j == "joint2" and k in MALFORMED_TICKS:
-                    counts = counts[:2]
-            phases[j].publish(joint_state(stamp, ("phase_a", "phase_b", "phase_c")[:len(counts)], counts))
+        publish_tick(states, phases, s, first + k, a.mode)
         # pace against the start so that jitter does not accumulate
         delay = start + (k + 1) * period - time.perf_counter()
         if delay > 0:
@@ -82,6 +93,22 @@ def main() -> None:
     node.destroy_node()
     rclpy.shutdown()
 
+
+def publish_tick(states, phases, s, k: int, mode: str) -> None:
+    """Tick ``k`` of the sensor topics (the bad ones are chosen by it; warm-up ticks are always good)."""
+    angles = [s.resolver_rad.get(j, 0.0) for j in ALL_JOINTS]
+    states.publish(joint_state(s.stamp_ns, ALL_JOINTS, angles))
+    for j in JOINTS:
+        counts = list(s.adc_counts[j])
+        stamp = s.stamp_ns
+        if mode == "bad":
+            if j == "joint2" and is_nan_tick(k):
+                counts[1] = float("nan")
+            if j == "joint3" and k in UNMATCHED_TICKS:
+                stamp += 500_000
+            if j == "joint2" and k in MALFORMED_TICKS:
+                counts = counts[:2]
+        phases[j].publish(joint_state(stamp, ("phase_a", "phase_b", "phase_c")[:len(counts)], counts))
 
 if __name__ == "__main__":
     main()

@@ -97,7 +97,8 @@ def start_node(domain: RosDomain, log: Path, **params) -> Proc:
     return Proc(args, domain.env, log)
 
 
-def start_publisher(domain: RosDomain, log: Path, ticks: int, seed: int, mode: str, rate_hz: float = 1000.0) -> Proc:
+def start_publisher(domain: RosDomain, log: Path, ticks: int, seed: int, mode: str, rate_hz: float = 1000.0,
+                    warmup: bool = False) -> Proc:
     args = [sys.executable, str(PUBLISHER), "--ticks", str(ticks), "--seed", str(seed), "--mode", mode,
-            "--rate", str(rate_hz)]
+            "--rate", str(rate_hz), *(["--warmup"] if warmup else [])]
     return Proc(args, domain.env, log)

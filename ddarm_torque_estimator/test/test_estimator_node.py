@@ -126,28 +126,38 @@ def core_estimates(calibration_path, ticks) -> dict[int, dict[str, float]]:
     return out
 
 
+def _warmup(listener, pub) -> int:
+    """The publisher's warm-up ticks (``--warmup``): the measured ticks start after them."""
+    listener.spin_until(lambda: "warmup" in pub.output(), DISCOVERY_TIMEOUT_S, "the publisher's warm-up")
+    return int(pub.output().split("warmup ")[1].split()[0])
+
+
 def test_estimates_equal_the_core_and_the_known_torque(ros_domain, listener, calibration_file, tmp_path):
     ticks = 600
     node = start_node(ros_domain, tmp_path / "node.log", calibration_file=calibration_file, joints=JOINTS_PARAM)
     try:
         listener.wait_for_node()
-        pub = start_publisher(ros_domain, tmp_path / "pub.log", ticks, SEED, "good")
-        listener.spin_until(lambda: len(listener.estimates) >= ticks, 60.0, f"{ticks} estimates")
+        # warm-up ticks until an estimate comes back: then every reader of the node hears the publisher
+        pub = start_publisher(ros_domain, tmp_path / "pub.log", ticks, SEED, "good", warmup=True)
+        warmup = _warmup(listener, pub)
+        measured = range(warmup, warmup + ticks)
+        listener.spin_until(lambda: sum(stamp_tick(m) >= warmup for m in listener.estimates) >= ticks, 60.0,
+                            f"{ticks} estimates")
         assert pub.wait(30.0) == 0, pub.output()
         listener.spin_until(lambda: listener.status and int(listener.last_status()["/ddarm/estimator"][2]["published"])
                             >= ticks, 5.0, "a status after the stream")
         # transient local: a reader that matches late (a torque servo under load) still gets the
-        # writer's last qos_depth estimates from its history, here every tick
-        late = []
+        # writer's last qos_depth estimates from its history, here every measured tick
+        late, published = [], len(listener.estimates)      # the warm-up's estimates are in the history too
         listener.node.create_subscription(JointState, "/ddarm/torque_estimates", late.append, QoSProfile(
-            depth=ticks, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        listener.spin_until(lambda: len(late) >= ticks, 10.0, "the history of the estimates")
-        assert [stamp_tick(m) for m in late] == list(range(ticks))
+            depth=published, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        listener.spin_until(lambda: len(late) >= published, 10.0, "the history of the estimates")
+        assert [stamp_tick(m) for m in late][-ticks:] == list(measured)
     finally:
         assert node.stop(signal.SIGINT) == 0, node.output()
-    got = {stamp_tick(m): m for m in listener.estimates}
-    assert sorted(got) == list(range(ticks)), "one estimate per tick, stamped with the tick's stamp"
-    expected = core_estimates(calibration_file, range(ticks))
+    got = {stamp_tick(m): m for m in listener.estimates if stamp_tick(m) >= warmup}
+    assert sorted(got) == list(measured), "one estimate per tick, stamped with the tick's stamp"
+    expected = core_estimates(calibration_file, measured)
     the_chains = chains()
     worst = 0.0
     for k, msg in got.items():
@@ -160,13 +170,16 @@ def test_estimates_equal_the_core_and_the_known_torque(ros_domain, listener, cal
     # Against the known torque: the synthetic-chain calibration reaches max|err| < 6 % of the mean
     # load (TORQUE_ESTIMATOR.md §3), worst near zero torque where the dead band sits: 3 Nm = 5 % of 60 Nm.
     assert worst < 3.0, f"worst error {worst:.2f} Nm"
+    # the Float64 duplicate every monitor_period_s (10 ms of stamps; the stream is 1 kHz), counted from
+    # the first estimate (a warm-up tick): ticks first, first + 10, ...
+    first = min(stamp_tick(m) for m in listener.estimates)
     for i, j in enumerate(JOINTS):
-        # the Float64 duplicate every monitor_period_s (10 ms of stamps; the stream is 1 kHz): ticks 0, 10, ...
-        ordered = [got[k].effort[i] for k in range(0, ticks, 10)]
-        assert listener.per_joint[j] == ordered, f"/ddarm/{j}/torque_estimate carries the same values in order"
+        ordered = [got[k].effort[i] for k in measured if (k - first) % 10 == 0]
+        assert listener.per_joint[j][-len(ordered):] == ordered, f"/ddarm/{j}/torque_estimate: same values in order"
     level, message, values = listener.last_status()["/ddarm/estimator"]
     assert level == DiagnosticStatus.OK and values["calibrated"] == "true", message
-    assert values["unmatched_dropped"] == "0" and values["malformed"] == "0"
+    # only a warm-up tick can have reached some of the node's readers and not all (never a measured one)
+    assert int(values["unmatched_dropped"]) < warmup and values["malformed"] == "0"
 
 
 def test_bad_input_is_logged_held_and_never_nan(ros_domain, listener, calibration_file, tmp_path):
@@ -175,19 +188,24 @@ def test_bad_input_is_logged_held_and_never_nan(ros_domain, listener, calibratio
     node = start_node(ros_domain, tmp_path / "node.log", calibration_file=calibration_file, joints=JOINTS_PARAM)
     try:
         listener.wait_for_node()
-        pub = start_publisher(ros_domain, tmp_path / "pub.log", ticks, SEED, "bad")
-        listener.spin_until(lambda: len(listener.estimates) >= ticks - len(lost), 60.0, "the matched estimates")
+        pub = start_publisher(ros_domain, tmp_path / "pub.log", ticks, SEED, "bad", warmup=True)
+        warmup = _warmup(listener, pub)
+        assert warmup < min(lost), "the bad ticks must come after the warm-up"
+        listener.spin_until(lambda: sum(stamp_tick(m) >= warmup for m in listener.estimates) >= ticks - len(lost),
+                            60.0, "the matched estimates")
         assert pub.wait(30.0) == 0, pub.output()
+        warm_estimated = sum(stamp_tick(m) < warmup for m in listener.estimates)
 
         def counters():
             return listener.status and listener.last_status()["/ddarm/estimator"][2]
-        listener.spin_until(lambda: counters() and counters()["published"] == str(ticks - len(lost)), 5.0,
-                            "a status after the stream")
+        listener.spin_until(lambda: counters() and counters()["published"] == str(ticks - len(lost) + warm_estimated),
+                            5.0, "a status after the stream")
         assert node.popen.poll() is None, "the node keeps running"
     finally:
         assert node.stop(signal.SIGINT) == 0, node.output()
-    got = {stamp_tick(m): list(m.effort) for m in listener.estimates}
-    assert sorted(got) == sorted(set(range(ticks)) - lost), "unmatched and malformed ticks are not estimated"
+    got = {stamp_tick(m): list(m.effort) for m in listener.estimates if stamp_tick(m) >= warmup}
+    assert sorted(got) == sorted(set(range(warmup, warmup + ticks)) - lost), \
+        "unmatched and malformed ticks are not estimated"
     assert all(math.isfinite(v) for e in got.values() for v in e), "no NaN published"
     expected = core_estimates(calibration_file, sorted(got))
     order = sorted(got)
@@ -201,7 +219,8 @@ def test_bad_input_is_logged_held_and_never_nan(ros_domain, listener, calibratio
         assert got[k][1] == pytest.approx(expected[k]["joint3"], abs=1e-9), "joint3 is unaffected"
     values = listener.last_status()["/ddarm/estimator"][2]
     # each half-tick-late joint3 message leaves two incomplete stamps; a malformed one leaves one
-    assert values["unmatched_dropped"] == str(2 * len(UNMATCHED_TICKS) + len(MALFORMED_TICKS))
+    # (plus the warm-up ticks that reached some of the node's readers and not all)
+    assert values["unmatched_dropped"] == str(2 * len(UNMATCHED_TICKS) + len(MALFORMED_TICKS) + warmup - warm_estimated)
     assert values["malformed"] == str(len(MALFORMED_TICKS))
     joint2 = listener.last_status()["/ddarm/estimator/joint2"][2]
     assert joint2["faults_nonfinite"] == str(len(nan_ticks))
@@ -252,8 +271,10 @@ def test_uncalibrated_says_so_and_a_bad_reload_is_refused(ros_domain, listener, 
         level, message, values = listener.last_status()["/ddarm/estimator"]
         assert level == DiagnosticStatus.WARN and message.startswith("UNCALIBRATED") and values["calibrated"] == "false"
         assert "joints.joint2.ripple[0].amplitude" in message
-        pub = start_publisher(ros_domain, tmp_path / "pub.log", 200, SEED, "good")
-        listener.spin_until(lambda: len(listener.estimates) >= 200, 60.0, "the uncalibrated estimates")
+        pub = start_publisher(ros_domain, tmp_path / "pub.log", 200, SEED, "good", warmup=True)
+        warmup = _warmup(listener, pub)
+        listener.spin_until(lambda: sum(stamp_tick(m) >= warmup for m in listener.estimates) >= 200, 60.0,
+                            "the uncalibrated estimates")
         assert pub.wait(30.0) == 0
         assert all(math.isfinite(v) for m in listener.estimates for v in m.effort)
 
