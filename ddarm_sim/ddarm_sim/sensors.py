@@ -83,12 +83,11 @@ class SensorBank:
         self._ones = np.ones(n_joints)
         self._ripple_order = float(spec.tach_ripple_per_revolution)
         # each tach's commutator is at its own, fixed, unknown angle relative to the resolver
-        self._tach_ripple_phase = rng.uniform(0.0, 2.0 * math.pi, n_joints)
+        self._tach_ripple_phase = rng.uniform(0.0, 2.0 * math.pi, n_joints).tolist()
         self._noise_scale = np.array([spec.tach_noise_v_rms] + [spec.current_noise_v_rms] * 3)
-        # the chain's per-phase constants, once (np.asarray of the spec tuples costs ~1 µs a call)
-        self._iso_gain = spec.current_sense_v_per_a * (1.0 + np.asarray(spec.isolation_gain_errors))
-        self._iso_offset = np.asarray(spec.isolation_offsets_v, dtype=float)
-        self._ones3 = np.ones(3)
+        # the chain's per-phase constants, once, as the floats the per-tick loop reads
+        self._iso_gain = (spec.current_sense_v_per_a * (1.0 + np.asarray(spec.isolation_gain_errors))).tolist()
+        self._iso_offset = [float(v) for v in spec.isolation_offsets_v]
 
     def sample(self, rotor_angle_rad: np.ndarray, rotor_speed_rad_s: np.ndarray,
                phase_currents_a: np.ndarray) -> SensorReadings:
@@ -114,10 +113,10 @@ class SensorBank:
         tach_gain, ripple_fraction, order = s.tach_gain_v_per_rad_s, s.tach_ripple_fraction, self._ripple_order
         d, cpv, zero = s.isolation_deadband_v, s.adc_counts_per_v, s.adc_zero_count
         code_offset, top, sense = zero + 0.5, float((1 << s.adc_bits) - 1), s.current_sense_v_per_a
-        iso_gain, iso_offset = self._iso_gain.tolist(), self._iso_offset.tolist()
+        iso_gain, iso_offset = self._iso_gain, self._iso_offset
         counts, position, tach, velocity, codes, amperes = [], [], [], [], [], []
         for a, w, phase_i, nz, ripple_phase in zip(angles, speeds, phase_currents, noise,
-                                                   self._tach_ripple_phase.tolist()):
+                                                   self._tach_ripple_phase):
             c = math.floor(a * to_counts) % words
             counts.append(c)
             position.append((c - words if c >= half else c) * to_rad)

@@ -112,6 +112,32 @@ def test_same_seed_same_readings_other_seed_differs():
     assert not np.array_equal(run(5), run(6))
 
 
+def test_the_bank_is_the_module_chain_to_the_bit():
+    """SensorBank.sample runs the chain in scalar Python for speed; it must give exactly what the
+    module's array functions give on the same draws (same generator, same order of draws)."""
+    seed, n = 11, 3
+    bank = SensorBank(SPEC, n, np.random.default_rng(seed))
+    rng = np.random.default_rng(seed)
+    ripple_phase = rng.uniform(0.0, 2.0 * math.pi, n)
+    noise_scale = np.array([SPEC.tach_noise_v_rms] + [SPEC.current_noise_v_rms] * 3)
+    for k in range(200):
+        angle = np.array([0.013 * k - 1.0, 1.2 + 0.002 * k, -0.4 - 0.031 * k])
+        speed = np.array([3.0 * math.sin(0.05 * k), -2.0, 0.1 * k])
+        currents = np.outer([20.0 * math.sin(0.07 * k), 0.004 * k, -35.0], [1.0, -0.5, -0.5])
+        got = bank.sample(angle, speed, currents)
+        noise = rng.standard_normal((n, 4)) * noise_scale
+        counts = resolver_counts(angle, SPEC.resolver_bits)
+        ripple = 1.0 + SPEC.tach_ripple_fraction * np.sin(float(SPEC.tach_ripple_per_revolution) * angle + ripple_phase)
+        tach = SPEC.tach_gain_v_per_rad_s * speed * ripple + noise[:, 0]
+        codes = adc_counts(isolation_output_v(currents, SPEC) + noise[:, 1:], SPEC)
+        assert np.array_equal(got.resolver_counts, counts)
+        assert np.array_equal(got.position_rad, resolver_angle_rad(counts, SPEC.resolver_bits))
+        assert np.array_equal(got.tach_v, tach)
+        assert np.array_equal(got.velocity_rad_s, tach / SPEC.tach_gain_v_per_rad_s)
+        assert np.array_equal(got.phase_adc_counts, codes)
+        assert np.array_equal(got.phase_currents_a, nominal_phase_current_a(codes, SPEC))
+
+
 def test_bad_inputs_are_rejected():
     bank = SensorBank(SPEC, 2, np.random.default_rng(0))
     with pytest.raises(ValueError, match="non-finite"):

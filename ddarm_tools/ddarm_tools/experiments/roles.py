@@ -96,10 +96,13 @@ class ThesisRow:
             return None
         if self.role.role in BOUNDED_ROLES:
             return self.ours <= self.role.at_most
+        return abs(self.error_db if self.in_db else self.error_pct) <= self._band()
+
+    def _band(self) -> float:
+        """The accepted difference of a fit or validation row: dB for rows in dB, % otherwise."""
         if self.in_db:
-            return abs(self.error_db) <= self.acceptance.db
-        band = self.acceptance.fit_pct if self.role.role == "fit" else self.acceptance.validation_pct
-        return abs(self.error_pct) <= band
+            return self.acceptance.db
+        return self.acceptance.fit_pct if self.role.role == "fit" else self.acceptance.validation_pct
 
     @property
     def verdict(self) -> str:
@@ -109,11 +112,7 @@ class ThesisRow:
             return "seed inconsistent"
         if self.role.role in BOUNDED_ROLES:
             return f"{'meets' if self.met else 'misses'} ≤ {self.role.at_most:g} {self.seed.unit}"
-        if self.in_db:
-            band = f"±{self.acceptance.db:g} dB"
-        else:
-            band = f"±{self.acceptance.fit_pct if self.role.role == 'fit' else self.acceptance.validation_pct:g} %"
-        return f"{'within' if self.met else 'outside'} {band}"
+        return f"{'within' if self.met else 'outside'} ±{self._band():g} {'dB' if self.in_db else '%'}"
 
 
 def _number(value, where: str) -> float:
