@@ -94,7 +94,10 @@ def test_bringup_holds_the_arm_and_a_goal_moves_a_joint(tmp_path):
     """Bring-up with its defaults: the arm holds (it used to start passive and sag, joint 2 from
     1.571 to 0.349 rad); the README's goal command then moves joint 2 to 1.8 rad."""
     run_dir = tmp_path / "graph"
-    env = dict(ros_env(DOMAIN), DDARM_RUN_DIR=str(run_dir), DDARM_RECORD="0", DDARM_ESTIMATOR="0")
+    # bring-up's defaults, except that the sim waits for this test's reader: without it the reader can
+    # match after the first second under load and hear none of it (CI stop 16)
+    env = dict(ros_env(DOMAIN), DDARM_RUN_DIR=str(run_dir), DDARM_RECORD="0", DDARM_ESTIMATOR="0",
+               DDARM_SIM_ARGS="-p startup_listeners:=[/ddarm_test]")
     side = RosSide(DOMAIN)
     q2: dict[int, float] = {}
     side.node.create_subscription(JointState, "/ddarm/sim/true_joint_states",
