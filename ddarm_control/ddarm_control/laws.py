@@ -13,7 +13,8 @@ import numpy as np
 
 from ddarm_description import ArmModel, MotorCatalogue, load_arm, load_catalogue
 
-from .design import CurrentLoop, NormalisedGains, design_lag_s, pv_gains, pva_gains, torque_integral_time_s
+from .design import (PVA_MIN_POLE_RATIO, CurrentLoop, NormalisedGains, design_lag_s, pv_gains, pva_gains,
+                     torque_integral_time_s)
 from .params import Mode, PositionLaw, ReferenceSource, ServoParameters, TorqueSource
 from .ticks import TickInputs
 
@@ -94,6 +95,9 @@ class JointServo:
         self.arm = arm if arm is not None else load_arm(params.arm)
         if params.joint not in self.arm.joint_names:
             raise ValueError(f"joint must be one of {', '.join(self.arm.joint_names)}; got {params.joint!r}")
+        reason = self._fitted_design_problem(params)
+        if reason:
+            raise ValueError(reason)
         self.index = self.arm.joint_names.index(params.joint)
         motor = self.arm.params.joints[self.index].motor
         if motor is None:
@@ -128,8 +132,10 @@ class JointServo:
     # ------------------------------------------------------------------ configuration
     def _apply(self, params: ServoParameters) -> None:
         self.tau_s = design_lag_s(self.loop, params.period_s)
-        pv = pv_gains(self.tau_s)
-        pva = pva_gains(self.tau_s, params.pva_pole_ratio)
+        fitted = self.arm.params.servo_design_of(params.joint)
+        pv = pv_gains(self.tau_s / fitted.pv_speed_factor)
+        pva = pva_gains(self.tau_s, params.pva_pole_ratio * fitted.pva_pole_ratio_factor)
+        self.torque_loop_gain = params.torque_loop_gain * fitted.torque_loop_gain_factor
         self.gains = {
             Mode.POSITION: NormalisedGains(pv.kp_per_s2 * params.kp_scale, pv.kv_per_s * params.kv_scale, 0.0),
             Mode.POSITION_ACCEL: NormalisedGains(pva.kp_per_s2 * params.kp_scale,
@@ -151,10 +157,18 @@ class JointServo:
                                    * self.drive.current_demand_a_per_v)
         self._update_inertia()
 
+    def _fitted_design_problem(self, params: ServoParameters) -> str | None:
+        """Why ``params`` cannot be used with this arm's fitted design factors, or None."""
+        factor = self.arm.params.servo_design_of(params.joint).pva_pole_ratio_factor
+        if params.pva_pole_ratio * factor < PVA_MIN_POLE_RATIO:
+            return (f"pva_pole_ratio {params.pva_pole_ratio} times the arm set {self.arm.name}'s fitted factor "
+                    f"{factor} for {params.joint} is below 1/3 (the acceleration gain would be negative)")
+        return None
+
     def set_parameters(self, params: ServoParameters) -> str | None:
         """Apply new parameters at run time; returns the reason when refused (nothing changes).
         ``params.mode`` is only the start-up mode: switch at run time with ``set_mode``."""
-        reason = params.validate()
+        reason = params.validate() or self._fitted_design_problem(params)
         if reason:
             return reason
         if (params.arm, params.joint) != (self.params.arm, self.params.joint):
@@ -356,7 +370,7 @@ class JointServo:
             demand = self._reference.feedforward_nm
             error = demand - torque_est
             ti = torque_integral_time_s(self.tau_s)
-            torque = demand + self.params.torque_loop_gain * (error + self._torque_integral_nm_s / ti)
+            torque = demand + self.torque_loop_gain * (error + self._torque_integral_nm_s / ti)
             raw_a = torque * self.loop.amps_per_nm
         else:
             if mode is Mode.HOLD:

@@ -279,3 +279,58 @@ def test_the_node_parameter_tables_are_documented():
     text = DOC.read_text()
     assert table(ServoNodeParameters, ServoParameters) in text, "regenerate the servo node table in docs/CONTROL.md"
     assert table(CommanderParameters) in text, "regenerate the commander table in docs/CONTROL.md"
+
+
+# ---------------------------------------------------------------- an arm set's fitted design factors
+def _fitted_arm(tmp_path, **factors) -> Path:
+    import yaml
+    from ddarm_description.paths import config_dir
+    data = yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
+    data["servo_design"] = {"joint2": factors}
+    path = tmp_path / "fitted.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _design_delay_s(gains, tau_s: float) -> float:
+    """50 % delay of the design loop's step (module docstring of ddarm_control.design)."""
+    import scipy.signal
+    poly = closed_loop_polynomial(gains, tau_s)
+    t = np.linspace(0.0, 0.2, 200001)
+    _, y = scipy.signal.step(([poly[3]], poly), T=t)
+    return float(t[np.argmax(y >= 0.5)])
+
+
+def test_pv_speed_factor_slows_the_pv_loop_as_the_design_model_says(tmp_path):
+    """The PV rule on the lag τ/s with the plant's own lag τ: the design model gives 11.5 ms at the
+    rule and 22.1 ms at s = 0.5 on joint 2. ±1.5 ms: the delay is read on the 1 ms sample grid,
+    plus the half period of the hold that the design lag lumps in."""
+    arm = _fitted_arm(tmp_path, pv_speed_factor=0.5)
+    rule, _ = step_response("joint2", Mode.POSITION, LINEAR_STEP_RAD, sensors=TACH_ONLY)
+    slow, _ = step_response("joint2", Mode.POSITION, LINEAR_STEP_RAD, sensors=TACH_ONLY, arm_name=str(arm))
+    tau = servo("joint2").tau_s
+    assert rule.delay_s == pytest.approx(_design_delay_s(pv_gains(tau), tau), abs=1.5e-3)
+    assert slow.delay_s == pytest.approx(_design_delay_s(pv_gains(tau / 0.5), tau), abs=1.5e-3)
+    assert slow.delay_s >= 1.7 * rule.delay_s
+    # the other joints keep the rule
+    assert servo("joint3").torque_gains_nm(Mode.POSITION) == JointServo(
+        ServoParameters(arm=str(arm), joint="joint3"), load_arm(arm)).torque_gains_nm(Mode.POSITION)
+
+
+def test_pva_and_torque_factors_multiply_the_servos_own_parameters(tmp_path):
+    arm = load_arm(_fitted_arm(tmp_path, pva_pole_ratio_factor=1.5, torque_loop_gain_factor=0.2))
+    fitted = JointServo(ServoParameters(arm=str(arm.params.source), joint="joint2", pva_pole_ratio=0.8), arm)
+    rule = servo("joint2", pva_pole_ratio=1.2)                    # 0.8 × 1.5: the same triple pole
+    np.testing.assert_allclose(fitted.torque_gains_nm(Mode.POSITION_ACCEL),
+                               rule.torque_gains_nm(Mode.POSITION_ACCEL), rtol=1e-12)
+    assert fitted.torque_loop_gain == pytest.approx(0.2 * 0.5)
+
+
+def test_a_pole_ratio_below_a_third_after_the_fitted_factor_is_refused(tmp_path):
+    arm = load_arm(_fitted_arm(tmp_path, pva_pole_ratio_factor=0.5))
+    with pytest.raises(ValueError, match="below 1/3"):
+        JointServo(ServoParameters(arm=str(arm.params.source), joint="joint2", pva_pole_ratio=0.6), arm)
+    s = JointServo(ServoParameters(arm=str(arm.params.source), joint="joint2"), arm)
+    before = s.torque_gains_nm(Mode.POSITION_ACCEL)
+    assert "below 1/3" in s.set_parameters(s.params.with_changes(pva_pole_ratio=0.5))
+    assert s.torque_gains_nm(Mode.POSITION_ACCEL) == before

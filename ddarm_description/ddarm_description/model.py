@@ -73,7 +73,8 @@ class ArmModel:
             raise ValueError(f"payload mass must be finite and >= 0 kg, got {payload_kg}")
         self.params = params
         self.payload_kg = float(payload_kg)
-        self.catalogue = catalogue if catalogue is not None else load_catalogue()
+        self.catalogue = (catalogue if catalogue is not None else
+                          load_catalogue(overrides=params.catalogue_overrides, overrides_source=params.source))
         self.n = len(params.joints)
         self.joint_names = params.joint_names
         self.lower = np.array([j.lower_rad for j in params.joints])

@@ -327,10 +327,34 @@ def _motor(name: str, f: Fields) -> MotorSpec:
     return spec
 
 
-def load_catalogue(path: str | Path | None = None) -> MotorCatalogue:
-    """Load and validate the motor catalogue (default: the package's ``config/motors.yaml``)."""
+def _overridden(base: dict, overrides: dict, source: str, where: str = "catalogue_overrides") -> dict:
+    """``base`` with ``overrides`` merged in, mapping by mapping; an override must name a key the
+    catalogue has (a misspelt key would otherwise be ignored without a word)."""
+    if not isinstance(overrides, dict):
+        raise ParameterError(source, where, f"must be a mapping, got {overrides!r}")
+    out = dict(base)
+    for key, value in overrides.items():
+        if key not in base:
+            raise ParameterError(source, f"{where}.{key}", f"the catalogue has no such field "
+                                                          f"(it has: {', '.join(map(str, base))})")
+        if isinstance(base[key], dict):
+            out[key] = _overridden(base[key], value, source, f"{where}.{key}")
+        else:
+            out[key] = value
+    return out
+
+
+def load_catalogue(path: str | Path | None = None, overrides: dict | None = None,
+                   overrides_source: str = "<overrides>") -> MotorCatalogue:
+    """Load and validate the motor catalogue (default: the package's ``config/motors.yaml``), with
+    an arm set's ``catalogue_overrides`` merged in first (``overrides_source`` names that set)."""
     path = Path(path) if path is not None else config_dir() / "motors.yaml"
-    root = Fields(load_yaml(path), str(path))
+    data = load_yaml(path)
+    source = str(path)
+    if overrides:
+        data = _overridden(data, overrides, overrides_source)
+        source = f"{path} with the catalogue_overrides of {overrides_source}"
+    root = Fields(data, source)
     root.unknown_keys({"motors", "amplifier", "sensors"})
     motors_f = root.sub("motors")
     motors = {name: _motor(name, motors_f.sub(name)) for name in motors_f.data}
@@ -359,10 +383,10 @@ def load_catalogue(path: str | Path | None = None) -> MotorCatalogue:
         adc_zero_count=s.integer("adc_zero_count", minimum=0),
         adc_channels=tuple(int(c) for c in s.numbers("adc_channels", 3)),
         dac_bits=s.integer("dac_bits", minimum=8), dac_limit_counts=s.integer("dac_limit_counts", minimum=1))
-    catalogue = MotorCatalogue(motors, amplifier, sensors, str(path))
+    catalogue = MotorCatalogue(motors, amplifier, sensors, source)
     for name in motors:
         drive = catalogue.drive(name)
         if drive.pwm_gain_v_per_v <= 0.0:
-            raise ParameterError(str(path), f"motors.{name}",
+            raise ParameterError(source, f"motors.{name}",
                                  "the no-load poles need a loop resistance above the phase resistance")
     return catalogue

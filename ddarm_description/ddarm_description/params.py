@@ -13,8 +13,9 @@ Three mechanism kinds cover the seeds:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import Any
 
 from ._fields import Fields, load_yaml
 from .errors import ParameterError
@@ -68,6 +69,24 @@ class JointParams:
 
 
 @dataclass(frozen=True)
+class ServoDesignFactors:
+    """Factors on the servo design rule of one joint (ddarm_control.design), fitted for an arm set
+    by ``ddarm_tools identify`` (docs/IDENTIFICATION.md); 1 everywhere is the design rule itself.
+    They multiply, so the servo's own ``kp_scale``, ``pva_pole_ratio`` and ``torque_loop_gain``
+    keep their meaning relative to the fitted loop."""
+    pv_speed_factor: float = 1.0
+    """PV law: the cascade rule applied to the lag τ / factor (K_p × factor², K_v × factor; ζ stays 0.5)."""
+    pva_pole_ratio_factor: float = 1.0
+    """PVA law: the triple pole at factor × pva_pole_ratio / τ."""
+    torque_loop_gain_factor: float = 1.0
+    """Torque law: the PI gain times factor (the loop's crossover moves with it)."""
+
+
+SERVO_DESIGN_LIMITS = (0.01, 100.0)
+"""Range accepted for each ServoDesignFactors field: a factor outside it is a failed fit, not an arm."""
+
+
+@dataclass(frozen=True)
 class ArmParameters:
     name: str
     description: str
@@ -81,6 +100,16 @@ class ArmParameters:
     base: BaseParams | None = None
     relative_limits_rad: tuple[float, float] | None = None
     source: str = "<dict>"
+    servo_design: dict[str, ServoDesignFactors] = field(default_factory=dict)
+    """Per joint: the fitted factors on the servo design rule (absent joint: the rule itself)."""
+    catalogue_overrides: dict[str, Any] = field(default_factory=dict)
+    """Values of the motor catalogue (config/motors.yaml) this set changes, as a nested mapping of
+    the catalogue's own keys (``sensors: {isolation_gain_v_per_v: ...}``); lists replace whole."""
+    provenance: dict[str, Any] = field(default_factory=dict)
+    """Free-form record of where fitted values came from (which figure, residuals); not read by code."""
+
+    def servo_design_of(self, joint: str) -> ServoDesignFactors:
+        return self.servo_design.get(joint, ServoDesignFactors())
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -158,7 +187,8 @@ def arm_parameters_from_dict(data: dict, source: str = "<dict>") -> ArmParameter
     """Validate a parameter-set mapping (as read from YAML) into ArmParameters."""
     root = Fields(data, source)
     root.unknown_keys({"name", "description", "kind", "plane", "base_yaw", "gravity_m_s2",
-                       "shoulder_height_m", "joints", "relative_limits_deg", "links"})
+                       "shoulder_height_m", "joints", "relative_limits_deg", "links", "servo_design",
+                       "catalogue_overrides", "provenance"})
     kind = root.string("kind", choices=KINDS)
     plane = root.string("plane", choices=("vertical", "horizontal"))
     base_yaw = root.raw("base_yaw", False)
@@ -207,9 +237,37 @@ def arm_parameters_from_dict(data: dict, source: str = "<dict>") -> ArmParameter
         name=root.string("name"), description=root.string("description", ""), kind=kind, plane=plane,
         base_yaw=base_yaw, gravity_m_s2=root.number("gravity_m_s2", 9.81, nonnegative=True),
         shoulder_height_m=root.number("shoulder_height_m", 0.0), joints=joints, links=links,
-        base=base, relative_limits_rad=relative, source=source)
+        base=base, relative_limits_rad=relative, source=source,
+        servo_design=_servo_design(root, tuple(j.name for j in joints)),
+        catalogue_overrides=_mapping(root, "catalogue_overrides"), provenance=_mapping(root, "provenance"))
     _check_geometry(params, root)
+    if params.catalogue_overrides:
+        from .motors import load_catalogue
+        load_catalogue(overrides=params.catalogue_overrides, overrides_source=source)   # refuses bad values here
     return params
+
+
+def _mapping(root: Fields, key: str) -> dict[str, Any]:
+    value = root.raw(key, {})
+    if not isinstance(value, dict):
+        raise root.error(key, f"must be a mapping, got {value!r}")
+    return value
+
+
+def _servo_design(root: Fields, joint_names: tuple[str, ...]) -> dict[str, ServoDesignFactors]:
+    if not root.has("servo_design"):
+        return {}
+    section = root.sub("servo_design")
+    lo, hi = SERVO_DESIGN_LIMITS
+    names = {f.name for f in fields(ServoDesignFactors)}
+    out = {}
+    for joint in section.data:
+        if joint not in joint_names:
+            raise section.error(joint, f"unknown joint (joints: {', '.join(joint_names)})")
+        f = section.sub(joint)
+        f.unknown_keys(names)
+        out[joint] = ServoDesignFactors(**{n: f.number(n, 1.0, minimum=lo, maximum=hi) for n in names if f.has(n)})
+    return out
 
 
 def _check_geometry(p: ArmParameters, root: Fields) -> None:

@@ -167,3 +167,54 @@ def test_joint_friction_is_zero_in_the_ideal_sets_and_read_when_given(tmp_path, 
 def test_bad_joint_friction(tmp_path, mit_data, key, value, message):
     mit_data["joints"]["joint1"][key] = value
     _expect(tmp_path, mit_data, f"joints.joint1.{key}", message)
+
+
+# ---------------------------------------------------------------- fitted sets (issue 14 item 4)
+def test_catalogue_overrides_reach_the_arms_drives_and_sensors(tmp_path, mit_data):
+    base = load_arm("mit_3dof").catalogue
+    mit_data["catalogue_overrides"] = {"sensors": {"isolation_gain_v_per_v": 90.0},
+                                       "motors": {"bl25": {"torque_ripple": [
+                                           {"per_revolution": 30, "amplitude": 0.07, "phase_rad": 0.4}]}}}
+    arm = load_arm(_write(tmp_path, mit_data))
+    assert arm.catalogue.sensors.isolation_gain_v_per_v == 90.0
+    assert arm.catalogue.sensors.current_sense_v_per_a == pytest.approx(3 * base.sensors.current_sense_v_per_a)
+    assert [h.amplitude for h in arm.catalogue.motor("bl25").torque_ripple] == [0.07]
+    # everything not overridden is the catalogue's
+    assert arm.catalogue.motor("bl35") == base.motor("bl35")
+    assert arm.catalogue.sensors.adc_counts_per_v == base.sensors.adc_counts_per_v
+
+
+@pytest.mark.parametrize("overrides, field, match", [
+    ({"sensors": {"isolation_gain": 90.0}}, "catalogue_overrides.sensors.isolation_gain", "no such field"),
+    ({"motors": {"bl99": {"poles": 2}}}, "catalogue_overrides.motors.bl99", "no such field"),
+    ({"sensors": {"isolation_gain_v_per_v": float("nan")}}, "sensors.isolation_gain_v_per_v", "must be finite"),
+    ({"sensors": {"isolation_gain_v_per_v": -1.0}}, "sensors.isolation_gain_v_per_v", "must be > 0"),
+    ({"sensors": 3}, "catalogue_overrides.sensors", "must be a mapping"),
+])
+def test_a_bad_catalogue_override_is_refused_at_load(tmp_path, mit_data, overrides, field, match):
+    mit_data["catalogue_overrides"] = overrides
+    path = _write(tmp_path, mit_data)
+    with pytest.raises(ParameterError) as err:
+        load_arm(path)
+    assert err.value.field == field and match in str(err.value) and str(path) in str(err.value)
+
+
+def test_servo_design_factors_load_and_default_to_the_rule(tmp_path, mit_data):
+    mit_data["servo_design"] = {"joint2": {"pv_speed_factor": 0.4, "torque_loop_gain_factor": 0.2}}
+    p = load_arm_parameters(_write(tmp_path, mit_data))
+    assert p.servo_design_of("joint2").pv_speed_factor == 0.4
+    assert p.servo_design_of("joint2").pva_pole_ratio_factor == 1.0
+    assert p.servo_design_of("joint1") == type(p.servo_design_of("joint2"))()
+
+
+@pytest.mark.parametrize("design, field, match", [
+    ({"joint7": {"pv_speed_factor": 0.4}}, "servo_design.joint7", "unknown joint"),
+    ({"joint2": {"pv_speed": 0.4}}, "servo_design.joint2.pv_speed", "unknown field"),
+    ({"joint2": {"pv_speed_factor": float("inf")}}, "servo_design.joint2.pv_speed_factor", "must be finite"),
+    ({"joint2": {"pv_speed_factor": 0.0}}, "servo_design.joint2.pv_speed_factor", "must be >= 0.01"),
+    ({"joint2": {"torque_loop_gain_factor": "low"}}, "servo_design.joint2.torque_loop_gain_factor",
+     "must be a number"),
+])
+def test_a_bad_servo_design_factor_is_refused_at_load(tmp_path, mit_data, design, field, match):
+    mit_data["servo_design"] = design
+    _expect(tmp_path, mit_data, field, match)
