@@ -13,8 +13,15 @@ import numpy as np
 
 from ddarm_description import ArmModel, MotorCatalogue, load_arm, load_catalogue
 
-from .design import (PVA_MIN_POLE_RATIO, CurrentLoop, NormalisedGains, design_lag_s, pv_gains, pva_gains,
-                     torque_integral_time_s)
+from .design import (
+    PVA_MIN_POLE_RATIO,
+    CurrentLoop,
+    NormalisedGains,
+    design_lag_s,
+    pv_gains,
+    pva_gains,
+    torque_integral_time_s,
+)
 from .params import Mode, PositionLaw, ReferenceSource, ServoParameters, TorqueSource
 from .ticks import TickInputs
 
@@ -136,6 +143,7 @@ class JointServo:
         pv = pv_gains(self.tau_s / fitted.pv_speed_factor)
         pva = pva_gains(self.tau_s, params.pva_pole_ratio * fitted.pva_pole_ratio_factor)
         self.torque_loop_gain = params.torque_loop_gain * fitted.torque_loop_gain_factor
+        self.torque_feedforward = fitted.torque_feedforward
         self.gains = {
             Mode.POSITION: NormalisedGains(pv.kp_per_s2 * params.kp_scale, pv.kv_per_s * params.kv_scale, 0.0),
             Mode.POSITION_ACCEL: NormalisedGains(pva.kp_per_s2 * params.kp_scale,
@@ -370,7 +378,8 @@ class JointServo:
             demand = self._reference.feedforward_nm
             error = demand - torque_est
             ti = torque_integral_time_s(self.tau_s)
-            torque = demand + self.torque_loop_gain * (error + self._torque_integral_nm_s / ti)
+            torque = ((demand if self.torque_feedforward else 0.0)
+                      + self.torque_loop_gain * (error + self._torque_integral_nm_s / ti))
             raw_a = torque * self.loop.amps_per_nm
         else:
             if mode is Mode.HOLD:

@@ -284,6 +284,7 @@ def test_the_node_parameter_tables_are_documented():
 # ---------------------------------------------------------------- an arm set's fitted design factors
 def _fitted_arm(tmp_path, **factors) -> Path:
     import yaml
+
     from ddarm_description.paths import config_dir
     data = yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
     data["servo_design"] = {"joint2": factors}
@@ -334,3 +335,33 @@ def test_a_pole_ratio_below_a_third_after_the_fitted_factor_is_refused(tmp_path)
     before = s.torque_gains_nm(Mode.POSITION_ACCEL)
     assert "below 1/3" in s.set_parameters(s.params.with_changes(pva_pole_ratio=0.5))
     assert s.torque_gains_nm(Mode.POSITION_ACCEL) == before
+
+
+def test_torque_loop_without_feedforward_acts_through_its_pi_alone(tmp_path):
+    """With ``torque_feedforward: false`` the first answer to a 10 Nm step is the PI's K·e (0.5 × 10
+    Nm, not 10 + 0.5 × 10: both inside the current clamp), and the integral still brings the
+    estimate to the demand (0.5 %: as test_torque_mode_tracks_the_estimate)."""
+    import yaml
+
+    from ddarm_description.paths import config_dir
+    data = yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
+    data["servo_design"] = {"joint2": {"torque_feedforward": False}}
+    (tmp_path / "pi.yaml").write_text(yaml.safe_dump(data))
+    arm = load_arm(tmp_path / "pi.yaml")
+    answers = {}
+    for name, a in (("rule", ARM), ("pi", arm)):
+        s = JointServo(ServoParameters(arm=str(a.params.source), joint="joint2", mode="torque"), a)
+        plant = SingleJointPlant(s.drive, s.inertia_kg_m2, angle_rad=1.5, sensors=TACH_ONLY,
+                                 load_torque=lambda _th: 0.0)
+        first, est = None, []
+        for k in range(600):
+            pos, vel, cur, torque = plant.measure()
+            out = s.step(k * 1e-3, pos, vel, cur, torque, 1.5, 0.0, 10.0)
+            first = out.current_command_a if first is None else first
+            est.append(plant.motor_torque_nm)
+            plant.advance(out.current_command_a, 1e-3)
+        answers[name] = (first / s.loop.amps_per_nm, est)
+    assert answers["rule"][0] == pytest.approx(10.0 + 0.5 * 10.0, rel=0.02)
+    assert answers["pi"][0] == pytest.approx(0.5 * 10.0, rel=0.02)
+    assert answers["pi"][1][-1] == pytest.approx(10.0, rel=5e-3)
+    assert answers["pi"][1][5] < 0.9 * answers["rule"][1][5]       # slower: the point of the law

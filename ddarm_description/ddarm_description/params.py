@@ -69,8 +69,8 @@ class JointParams:
 
 
 @dataclass(frozen=True)
-class ServoDesignFactors:
-    """Factors on the servo design rule of one joint (ddarm_control.design), fitted for an arm set
+class ServoDesign:
+    """Factors (and the one choice) on the servo design rule of one joint (ddarm_control.design), fitted for an arm set
     by ``ddarm_tools identify`` (docs/IDENTIFICATION.md); 1 everywhere is the design rule itself.
     They multiply, so the servo's own ``kp_scale``, ``pva_pole_ratio`` and ``torque_loop_gain``
     keep their meaning relative to the fitted loop."""
@@ -80,10 +80,13 @@ class ServoDesignFactors:
     """PVA law: the triple pole at factor × pva_pole_ratio / τ."""
     torque_loop_gain_factor: float = 1.0
     """Torque law: the PI gain times factor (the loop's crossover moves with it)."""
+    torque_feedforward: bool = True
+    """Torque law: the demand is fed forward (the rule: the step is the current loop's) or not (the
+    loop acts through its PI alone, the shape the thesis's §7.5.2 figures admit)."""
 
 
 SERVO_DESIGN_LIMITS = (0.01, 100.0)
-"""Range accepted for each ServoDesignFactors field: a factor outside it is a failed fit, not an arm."""
+"""Range accepted for each factor of ServoDesign: a factor outside it is a failed fit, not an arm."""
 
 
 @dataclass(frozen=True)
@@ -100,7 +103,7 @@ class ArmParameters:
     base: BaseParams | None = None
     relative_limits_rad: tuple[float, float] | None = None
     source: str = "<dict>"
-    servo_design: dict[str, ServoDesignFactors] = field(default_factory=dict)
+    servo_design: dict[str, ServoDesign] = field(default_factory=dict)
     """Per joint: the fitted factors on the servo design rule (absent joint: the rule itself)."""
     catalogue_overrides: dict[str, Any] = field(default_factory=dict)
     """Values of the motor catalogue (config/motors.yaml) this set changes, as a nested mapping of
@@ -108,8 +111,8 @@ class ArmParameters:
     provenance: dict[str, Any] = field(default_factory=dict)
     """Free-form record of where fitted values came from (which figure, residuals); not read by code."""
 
-    def servo_design_of(self, joint: str) -> ServoDesignFactors:
-        return self.servo_design.get(joint, ServoDesignFactors())
+    def servo_design_of(self, joint: str) -> ServoDesign:
+        return self.servo_design.get(joint, ServoDesign())
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -254,19 +257,27 @@ def _mapping(root: Fields, key: str) -> dict[str, Any]:
     return value
 
 
-def _servo_design(root: Fields, joint_names: tuple[str, ...]) -> dict[str, ServoDesignFactors]:
+def _servo_design(root: Fields, joint_names: tuple[str, ...]) -> dict[str, ServoDesign]:
     if not root.has("servo_design"):
         return {}
     section = root.sub("servo_design")
     lo, hi = SERVO_DESIGN_LIMITS
-    names = {f.name for f in fields(ServoDesignFactors)}
+    names = {f.name for f in fields(ServoDesign)}
     out = {}
     for joint in section.data:
         if joint not in joint_names:
             raise section.error(joint, f"unknown joint (joints: {', '.join(joint_names)})")
         f = section.sub(joint)
         f.unknown_keys(names)
-        out[joint] = ServoDesignFactors(**{n: f.number(n, 1.0, minimum=lo, maximum=hi) for n in names if f.has(n)})
+        values: dict[str, Any] = {}
+        for n in sorted(names & set(f.data)):
+            if n == "torque_feedforward":
+                if not isinstance(f.raw(n), bool):
+                    raise f.error(n, f"must be true or false, got {f.raw(n)!r}")
+                values[n] = f.raw(n)
+            else:
+                values[n] = f.number(n, minimum=lo, maximum=hi)
+        out[joint] = ServoDesign(**values)
     return out
 
 

@@ -11,7 +11,8 @@ from ddarm_description.paths import config_dir
 
 def test_shipped_sets():
     assert set(list_arms()) == {"mit_3dof", "mit_3dof_unbalanced", "kd_type1", "kd_type2", "kd_type3",
-                                "prototype1_fivebar", "kd_lab_arm", "kd_lab_arm_2_32", "mit_3dof_unbalanced_friction"}
+                                "prototype1_fivebar", "kd_lab_arm", "kd_lab_arm_2_32", "mit_3dof_unbalanced_friction",
+                                "mit_3dof_identified"}
 
 
 def test_mit_design_targets():
@@ -214,7 +215,22 @@ def test_servo_design_factors_load_and_default_to_the_rule(tmp_path, mit_data):
     ({"joint2": {"pv_speed_factor": 0.0}}, "servo_design.joint2.pv_speed_factor", "must be >= 0.01"),
     ({"joint2": {"torque_loop_gain_factor": "low"}}, "servo_design.joint2.torque_loop_gain_factor",
      "must be a number"),
+    ({"joint2": {"torque_feedforward": "no"}}, "servo_design.joint2.torque_feedforward", "must be true or false"),
 ])
 def test_a_bad_servo_design_factor_is_refused_at_load(tmp_path, mit_data, design, field, match):
     mit_data["servo_design"] = design
     _expect(tmp_path, mit_data, field, match)
+
+
+def test_the_identified_set_is_the_ideal_arm_with_only_fitted_values_changed():
+    """mit_3dof_identified differs from mit_3dof only where `identify` writes (servo_design,
+    catalogue_overrides, provenance, name, description): its mechanism is the ideal one."""
+    ideal = yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
+    identified = yaml.safe_load((config_dir() / "mit_3dof_identified.yaml").read_text())
+    fitted = {"servo_design", "catalogue_overrides", "provenance", "name", "description"}
+    assert {k: v for k, v in identified.items() if k not in fitted} == {k: v for k, v in ideal.items()
+                                                                       if k not in fitted}
+    record = identified["provenance"]["unknowns"]
+    assert set(record) <= {"pv_speed", "pva_base", "pva_arm", "torque_gain", "ripple", "adc_gain"}
+    assert all({"row", "thesis", "measured", "value", "residual_pct", "converged", "runs"} <= set(r)
+               for r in record.values())

@@ -1,8 +1,9 @@
 # What each row of seed_values_analysis.yaml is for, declared on 2026-12-18 before any parameter
 # of the arm was fitted to the thesis (issue 14; ddarm_tools.experiments.roles). A fit row fixes a
 # parameter of the identified arm; a validation row is predicted, never fitted; the closed-loop
-# bandwidths are validations of the PV fit. Until `identify` exists, every row is measured on the
-# design-rule arm (docs/REPRODUCTION.md): "fit" says what the row will fix, not that it was fitted.
+# bandwidths are validations of the PV fit. `ddarm_tools identify` fits the unknowns it has to
+# their fit rows (docs/IDENTIFICATION.md lists which, and the fit rows it leaves unfitted) and
+# refuses to fit a row declared anything but fit.
 acceptance: {fit_pct: 10, validation_pct: 20, db: 6}
 rows:
   yt.step.delay.pv: {role: fit, determines: "PV gains, at a stated damping (§7.3.2: 'fairly slow and poor in damping')"}

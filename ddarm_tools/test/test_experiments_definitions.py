@@ -106,10 +106,11 @@ def test_table_from_the_newest_full_runs(tmp_path):
     import json
 
     from ddarm_tools.experiments.reproduce import latest_rows
-    for stamp, value in (("20260101-000000", 10.0), ("20260102-000000", 20.0)):
+    for stamp, value, arm in (("20260101-000000", 10.0, "mit_3dof_identified"),
+                              ("20260102-000000", 20.0, "mit_3dof_identified"), ("20260103-000000", 5.0, "mit_3dof")):
         run = tmp_path / f"step_pv-{stamp}"
         run.mkdir()
-        (run / "metrics.json").write_text(json.dumps({"experiment": "step_pv", "short": False,
+        (run / "metrics.json").write_text(json.dumps({"experiment": "step_pv", "arm": arm, "short": False,
                                                       "rows": {"yt.step.delay.pv": value}}))
     short = tmp_path / "step_pv-short-20260103-000000"
     short.mkdir()
@@ -117,12 +118,33 @@ def test_table_from_the_newest_full_runs(tmp_path):
                                                     "rows": {"yt.step.delay.pv": 99.0}}))
     other = tmp_path / "torque_ripple-20260101-000000"
     other.mkdir()
-    (other / "metrics.json").write_text(json.dumps({"experiment": "torque_ripple", "short": False,
-                                                    "rows": {"yt.ripple.raw": 7.0}}))
+    (other / "metrics.json").write_text(json.dumps({"experiment": "torque_ripple", "arm": "mit_3dof_identified",
+                                                    "short": False, "rows": {"yt.ripple.raw": 7.0}}))
     rows, absent = latest_rows(tmp_path, ["step_pv", "base_slew"])
     assert rows == {"yt.step.delay.pv": 20.0} and absent == ["base_slew"]      # not torque_ripple: not named
     rows, _ = latest_rows(tmp_path, ["step_pv", "torque_ripple"])
     assert rows == {"yt.step.delay.pv": 20.0, "yt.ripple.raw": 7.0}
+    # the design-rule arm's runs are the other column: newest on that set, the identified ones left out
+    rows, absent = latest_rows(tmp_path, ["step_pv", "torque_ripple"], "mit_3dof")
+    assert rows == {"yt.step.delay.pv": 5.0} and absent == ["torque_ripple"]
+
+
+def test_the_table_shows_the_ideal_arm_beside_the_identified_one(tmp_path):
+    rows, _ = build_table({"yt.step.delay.pv": 81.0, "yt.stiffness.base": 299.6}, {}, tmp_path,
+                          ideal={"yt.step.delay.pv": 28.73, "yt.stiffness.base": 986.5})
+    text = (tmp_path / "thesis.md").read_text()
+    section = text[text.index("## The ideal arm beside the identified one"):]
+    assert "| position step delay time, P+V feedback | ms | 82 | 28.73 | -65.0 % | 81 | -1.2 % | fit |" in section
+    assert "| 986.5 | +228.8 % | 299.6 | -0.1 % | fit |" in section
+    rows, _ = build_table({"yt.step.delay.pv": 81.0}, {}, tmp_path)
+    assert "ideal arm beside" not in (tmp_path / "thesis.md").read_text()
+
+
+def test_reproduce_on_an_unknown_arm_set_stops_before_running(tmp_path, capsys):
+    from ddarm_tools.experiments.reproduce import main
+    assert main(["--out", str(tmp_path), "--arm", "mit_4dof", "step_pv"]) == 2
+    assert "unknown arm 'mit_4dof'" in capsys.readouterr().err
+    assert not list(tmp_path.glob("step_pv-*"))
 
 
 def test_reproduce_thesis_through_the_dispatcher(tmp_path, capsys):
@@ -133,8 +155,8 @@ def test_reproduce_thesis_through_the_dispatcher(tmp_path, capsys):
     from ddarm_tools.cli import main
     run = tmp_path / "motor_constant-20260101-000000"
     run.mkdir()
-    (run / "metrics.json").write_text(json.dumps({"experiment": "motor_constant", "short": False,
-                                                  "rows": {"yt.km": 2.3}}))
+    (run / "metrics.json").write_text(json.dumps({"experiment": "motor_constant", "arm": "mit_3dof_identified",
+                                                  "short": False, "rows": {"yt.km": 2.3}}))
     assert main(["reproduce-thesis", "--out", str(tmp_path), "--table-only", "motor_constant"]) == 0
     assert "motor constant" in capsys.readouterr().out
     assert (tmp_path / "reproduction" / "thesis.csv").exists()

@@ -19,6 +19,19 @@ def env():
         yield environment
 
 
+def _static_error_rad(arm_name: str, mode: str, joint2_rad: float) -> float:
+    """Reference minus position at rest: joint 2's gravity load over the law's K_p (arm model)."""
+    from ddarm_control.laws import JointServo
+    from ddarm_control.params import Mode, ServoParameters
+    from ddarm_description import load_arm
+    arm = load_arm(arm_name)
+    q = np.radians([0.0, 90.0, -10.0])
+    q[1] = joint2_rad
+    servo = JointServo(ServoParameters(arm=arm_name, joint="joint2"), arm)
+    servo.set_configuration(q)
+    return float(arm.gravity_torque(q)[1] / servo.torque_gains_nm(Mode(mode))[0])
+
+
 def _ticks(result):
     return round(result.metrics["duration_s"] * 1000)
 
@@ -40,8 +53,12 @@ def test_step_short_forms(env, tmp_path, name):
     ticks = np.rint(stamps * 1000).astype(int)
     np.testing.assert_array_equal(ticks, np.arange(_ticks(result)))
     step = result.metrics["analyses"]["step"]
-    # the joint reaches the 0.05 rad step: final value within 2 % of the change, settled in the record
-    assert abs(step["final_value"] - step["initial_value"] - 0.05) < 0.02 * 0.05
+    # the joint reaches the 0.05 rad step less the static error of the law against the joint's gravity
+    # load, G/K_p (1.9 mrad for PV on the identified arm, whose PV loop is 7× slower than the rule;
+    # < 0.1 mrad for PVA): final value within 2 % of the change of that, settled in the record
+    offset = _static_error_rad(result.metrics["arm"], "position" if name == "step_pv" else "position_accel",
+                               step["initial_value"] + 0.05)
+    assert abs(step["final_value"] - step["initial_value"] - (0.05 - offset)) < 0.02 * 0.05, offset
     assert step["settling_time_s"] is not None and 0.005 < step["delay_time_s"] < 0.2
     assert (result.run_dir / "report.md").exists() and (result.run_dir / "step" / "step_response.png").exists()
 
@@ -80,9 +97,11 @@ def test_torque_calibration_short_form(env, tmp_path):
     both ways to 0.1 % (the sim's drives are symmetric), the sim's commutation offset (0) to 1 deg el,
     and the fitted estimate stays within ±2 % of the delivered torque (our estimator target)."""
     from ddarm_description import load_arm
-    result = run_experiment(load_experiment("torque_calibration"), tmp_path, short=True, env=env)
+    from ddarm_tools.experiments.definition import arm_name
+    experiment = load_experiment("torque_calibration")
+    result = run_experiment(experiment, tmp_path, short=True, env=env)
     joints = result.metrics["analyses"]["calibrate"]["joints"]
-    arm = load_arm("mit_3dof")
+    arm = load_arm(arm_name(experiment))               # the simulated set's ripple (identified: fitted)
     for j in arm.params.joints:
         m = joints[j.name]
         for h in arm.catalogue.motor(j.motor).torque_ripple:

@@ -8,7 +8,7 @@ description: >
 source: "YT §7.3.2"
 duration_s: 20.0
 short_duration_s: 6.0
-sim: {arm: mit_3dof, initial_positions_deg: [0.0, 80.0, -10.0]}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 80.0, -10.0]}
 servos:
   joint1: {mode: hold, reference_source: topic}
   joint2: {mode: hold, reference_source: topic}

@@ -9,7 +9,7 @@ description: >
 source: "YT §7.3.2, fig. 7-6"
 duration_s: 1.2
 short_duration_s: 1.2
-sim: {arm: mit_3dof, initial_positions_deg: [-90.0, 60.0, -28.96]}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [-90.0, 60.0, -28.96]}
 servos:
   joint1: {mode: position_accel, reference_source: commander}
   joint2: {mode: hold, reference_source: topic}

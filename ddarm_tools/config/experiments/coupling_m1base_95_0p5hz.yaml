@@ -8,7 +8,7 @@ description: >
 source: "YT §7.4, Table 7-II"
 duration_s: 6.0
 short_duration_s: 4.0
-sim: {arm: mit_3dof, initial_positions_deg: [0.0, 90.0, -5.0], passive_joints: [joint1]}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 90.0, -5.0], passive_joints: [joint1]}
 servos:
   joint2: {mode: position, reference_source: commander}
   joint3: {mode: hold, reference_source: topic}

@@ -11,7 +11,7 @@ description: >
 source: "YT §7.4, Table 7-II"
 duration_s: 2.0
 short_duration_s: 1.0
-sim: {arm: mit_3dof, initial_positions_deg: [0.0, 90.0, -20.0]}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 90.0, -20.0]}
 servos:
   joint1: {mode: hold, reference_source: topic}
   joint2: {mode: passive, passive_gravity_compensation: true, reference_source: topic}

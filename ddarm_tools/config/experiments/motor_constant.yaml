@@ -6,7 +6,7 @@ description: >
 source: "YT §2.3.2, fig. 2-4"
 duration_s: 1.5
 short_duration_s: 1.0
-sim: {arm: mit_3dof, initial_positions_deg: [0.0, 90.0, -10.0], external_torque_nm: [0.0, 60.0, 0.0], load_start_s: 0.3}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 90.0, -10.0], external_torque_nm: [0.0, 60.0, 0.0], load_start_s: 0.3}
 servos:
   joint1: {mode: hold, reference_source: topic}
   joint2: {mode: hold, reference_source: topic}

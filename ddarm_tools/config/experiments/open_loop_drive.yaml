@@ -11,7 +11,7 @@ description: >
 source: "YT §7.3.1, fig. 7-3"
 duration_s: 80.0
 short_duration_s: 20.0
-sim: {arm: mit_3dof, initial_positions_deg: [-120.0, 90.0, -10.0]}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [-120.0, 90.0, -10.0]}
 servos:
   joint1: {mode: open_loop, reference_source: topic, torque_source: commander}
   joint2: {mode: hold, reference_source: topic}

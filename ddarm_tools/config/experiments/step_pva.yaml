@@ -5,7 +5,7 @@ description: >
 source: "YT §7.3.2, fig. 7-5"
 duration_s: 1.5
 short_duration_s: 0.9
-sim: {arm: mit_3dof, initial_positions_deg: [0.0, 90.0, -10.0]}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 90.0, -10.0]}
 servos:
   joint1: {mode: hold, reference_source: topic}
   joint2: {mode: position_accel, reference_source: commander}

@@ -6,7 +6,7 @@ description: >
 source: "YT §7.3.2 (reach not stated; 0.75 m as in the slew)"
 duration_s: 1.5
 short_duration_s: 1.2
-sim: {arm: mit_3dof, initial_positions_deg: [0.0, 60.0, -28.96], tip_force_n: [0.0, 300.0, 0.0], load_start_s: 0.5}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 60.0, -28.96], tip_force_n: [0.0, 300.0, 0.0], load_start_s: 0.5}
 servos:
   joint1: {mode: hold, reference_source: topic}
   joint2: {mode: hold, reference_source: topic}

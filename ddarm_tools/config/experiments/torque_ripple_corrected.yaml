@@ -7,7 +7,7 @@ description: >
 source: "YT §7.5.1, fig. 7-8"
 duration_s: 21.0
 short_duration_s: 5.0
-sim: {arm: mit_3dof, initial_positions_deg: [0.0, 90.0, -50.0], external_torque_nm: [0.0, 0.0, 46.0]}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 90.0, -50.0], external_torque_nm: [0.0, 0.0, 46.0]}
 servos:
   joint1: {mode: hold, reference_source: topic}
   joint2: {mode: hold, reference_source: topic}

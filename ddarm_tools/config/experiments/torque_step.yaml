@@ -9,7 +9,7 @@ description: >
 source: "YT §7.5.2"
 duration_s: 0.6
 short_duration_s: 0.5
-sim: {arm: mit_3dof, initial_positions_deg: [0.0, 90.0, -10.0], locked_joints: [joint2]}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 90.0, -10.0], locked_joints: [joint2]}
 servos:
   joint1: {mode: hold, reference_source: topic}
   joint2: {mode: torque, reference_source: topic, torque_source: commander}

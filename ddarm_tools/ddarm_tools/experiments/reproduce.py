@@ -13,16 +13,18 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import yaml
 
+from ddarm_description import ParameterError, load_arm_parameters
 from ddarm_tools.design.arms import tools_config_dir
 from ddarm_tools.design.report import cell
 from ddarm_tools.design.seeds import Comparison, footnoted_table, format_value, load_seed_values, write_table_csv
 
 from . import seed_checks
-from .definition import ExperimentError, list_experiments, load_experiment
+from .definition import Experiment, ExperimentError, arm_name, list_experiments, load_experiment
 from .progress import ProgressReport
 from .roles import ROLES_FILE, ThesisRow, load_roles
 from .runner import run_experiment
@@ -34,6 +36,10 @@ def seed_file() -> Path:
     return tools_config_dir() / "seed_values_analysis.yaml"
 
 
+DEFAULT_ARM = "mit_3dof_identified"
+"""The main parameter set of the chapter-7 experiments: the arm fitted by ``ddarm_tools identify``."""
+IDEAL_ARM = "mit_3dof"
+"""The design-rule arm it was fitted on (exactly balanced, rigid, frictionless, gains by the rule)."""
 TABLE_7_II_PREFIX = "yt.t72."
 WORST_COUPLING = "yt.coupling.worst"
 VARIANT_SUFFIX = ".unbalanced"
@@ -112,10 +118,12 @@ def consistency_checks(thesis: dict[str, float]) -> list[str]:
 
 
 def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
-                failed: dict[str, str] | None = None) -> tuple[list[ThesisRow], list[str]]:
+                failed: dict[str, str] | None = None,
+                ideal: dict[str, float] | None = None) -> tuple[list[ThesisRow], list[str]]:
     """Write thesis.csv and thesis.md; returns the rows judged by their roles and the seed rows not
     measured. ``failed`` maps the rows of experiments that failed to the reason: they are rows of
-    the table, verdict ``failed``, with the reason as their note."""
+    the table, verdict ``failed``, with the reason as their note. ``ideal``: the same rows measured on
+    the design-rule arm, shown beside (what the identification changed)."""
     ours = with_derived_rows(ours)
     failed = failed or {}
     if any(row.startswith(TABLE_7_II_PREFIX) and not is_variant(row) for row in failed):
@@ -140,12 +148,13 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
             f"Fit rows within their band: {met['fit']} of {counts['fit']}; validation rows: "
             f"{met['validation']} of {counts['validation']}.", "", markdown_table(rows)]
     envelope = roles[WORST_COUPLING].at_most
+    ideal = {k: v for k, v in with_derived_rows(ideal or {}).items() if not is_variant(k)}
     decoupled = {k: v for k, v in ours.items() if not is_variant(k)}
     unbalanced = {k[:-len(VARIANT_SUFFIX)]: v for k, v in ours.items() if k.endswith(VARIANT_SUFFIX)}
     friction = {k[:-len(FRICTION_SUFFIX)]: v for k, v in ours.items() if k.endswith(FRICTION_SUFFIX)}
     thesis = {s.id: s.seed_value for s in seeds}
     checks = [(name, table_7_ii_checks(values, envelope)) for name, values in
-              (("thesis", thesis), ("decoupled (mit_3dof)", decoupled), ("unbalanced", unbalanced),
+              (("thesis", thesis), (f"decoupled ({DEFAULT_ARM})", decoupled), ("unbalanced", unbalanced),
                ("unbalanced with friction", friction))]
     checks = [(name, c) for name, c in checks if c["envelope"][1]]
     if len(checks) > 1:
@@ -155,17 +164,33 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
                  "| rows of | within the envelope | 5 Hz above 0.5 Hz |", "|---|---|---|"]
         text += [f"| {name} | {c['envelope'][0]} of {c['envelope'][1]} | {c['trend'][0]} of {c['trend'][1]} |"
                  for name, c in checks]
+    beside = [r for r in rows if r.seed.id in ideal]
+    if beside:
+        text += ["", f"## The ideal arm beside the identified one (`{IDEAL_ARM}`)", "",
+                 f"The same experiments on the design-rule arm (`ddarm_tools reproduce-thesis --arm {IDEAL_ARM}`, "
+                 "its newest full runs): what the identification changed, row by row.", "",
+                 f"| quantity | unit | seed | {IDEAL_ARM} | error | identified | error | role |",
+                 "|---|---|---|---|---|---|---|---|"]
+        for r in beside:
+            i = ideal[r.seed.id]
+            ideal_error = (f"{i - r.seed.seed_value:+.1f} dB" if r.seed.unit == "dB"
+                           else f"{100.0 * (i / r.seed.seed_value - 1.0):+.1f} %")
+            text.append(f"| {r.seed.quantity} | {r.seed.unit} | {r.seed.seed_value:g} | {format_value(i)} | "
+                        f"{ideal_error} | {format_value(r.ours)} | {r.error_text} | {r.role.role} |")
     text += [""] + consistency_checks(thesis)
     variants = [r for r in rows if r.seed.id + VARIANT_SUFFIX in ours]
     if variants:
+        # the variants are the design-rule arm with one imperfection: compared with that arm's rows
+        base = {r.seed.id: ideal.get(r.seed.id, r.ours) for r in variants}
+        base_name = f"decoupled, {IDEAL_ARM}" if all(r.seed.id in ideal for r in variants) else "decoupled"
         text += ["", "## The same Table 7-II tests on the unbalanced arm (`mit_3dof_unbalanced`)", "",
-                 "The decoupling conditions (6.4)/(6.5) broken on purpose (g6 = 0.08 m, m4 ≠ m5); same runs "
-                 "otherwise. The difference is what a mass-balance error adds.", "",
-                 "| quantity | seed (dB) | decoupled (dB) | unbalanced (dB) | unbalanced − decoupled (dB) |",
+                 f"The decoupling conditions (6.4)/(6.5) broken on purpose (g6 = 0.08 m, m4 ≠ m5) on the design-rule "
+                 f"arm (`{IDEAL_ARM}`); same runs otherwise. The difference is what a mass-balance error adds.", "",
+                 f"| quantity | seed (dB) | {base_name} (dB) | unbalanced (dB) | unbalanced − decoupled (dB) |",
                  "|---|---|---|---|---|"]
         for r in variants:
-            u = ours[r.seed.id + VARIANT_SUFFIX]
-            text.append(f"| {r.seed.quantity} | {r.seed.seed_value:g} | {r.ours:.4g} | {u:.4g} | {u - r.ours:+.1f} |")
+            u, d = ours[r.seed.id + VARIANT_SUFFIX], base[r.seed.id]
+            text.append(f"| {r.seed.quantity} | {r.seed.seed_value:g} | {d:.4g} | {u:.4g} | {u - d:+.1f} |")
     with_friction = [r for r in rows if r.seed.id + FRICTION_SUFFIX in ours]
     if with_friction:
         text += ["", "## Dry friction on the passive joint (`mit_3dof_unbalanced_friction`)", "",
@@ -195,26 +220,36 @@ def load_notes() -> dict[str, str]:
     return data
 
 
-def latest_rows(out_root: Path, names: list[str]) -> tuple[dict[str, float], list[str]]:
+def with_arm(experiment: Experiment, arm: str | None) -> Experiment:
+    """``experiment`` on ``arm`` instead of the main set (``DEFAULT_ARM``); a variant's own set is kept."""
+    if arm is None or arm_name(experiment) != DEFAULT_ARM:
+        return experiment
+    return replace(experiment, sim={**experiment.sim, "arm": arm})
+
+
+def latest_rows(out_root: Path, names: list[str], arm: str | None = None) -> tuple[dict[str, float], list[str]]:
     """Rows of the newest full-length run under ``out_root`` of each named experiment (no re-run;
-    runs of other or since-deleted experiments are left out). Returns them and the named
-    experiments that have no such run."""
+    runs of other or since-deleted experiments are left out), on the arm set the experiment names
+    or, with ``arm``, on that set where it names the main one (``with_arm``). Returns them and the
+    named experiments that have no such run."""
+    wanted = {name: arm_name(with_arm(load_experiment(name), arm)) for name in names}
     newest: dict[str, Path] = {}
     for path in sorted(out_root.glob("*-[0-9]*/metrics.json")):
         data = json.loads(path.read_text())
-        if not data.get("short") and data.get("experiment") in names:
-            newest[data["experiment"]] = path        # sorted by time stamp: the last one wins
+        name = data.get("experiment")
+        if not data.get("short") and name in wanted and data.get("arm") == wanted[name]:
+            newest[name] = path        # sorted by time stamp: the last one wins
     rows: dict[str, float] = {}
     for _, path in sorted(newest.items()):
         rows.update(json.loads(path.read_text())["rows"])
     return rows, [n for n in names if n not in newest]
 
 
-def run_all(names: list[str], out: Path, short: bool,
-            report: ProgressReport) -> tuple[dict[str, float], dict[str, str]]:
-    """Run every named experiment, going on when one fails. Returns the rows measured and, for each
-    row of a failed experiment, the reason."""
-    experiments = [load_experiment(name) for name in names]        # a bad definition stops at once
+def run_all(names: list[str], out: Path, short: bool, report: ProgressReport,
+            arm: str | None = None) -> tuple[dict[str, float], dict[str, str]]:
+    """Run every named experiment (on ``arm`` where it names the main set), going on when one fails.
+    Returns the rows measured and, for each row of a failed experiment, the reason."""
+    experiments = [with_arm(load_experiment(name), arm) for name in names]   # a bad definition stops at once
     report.total = len(experiments)
     report.total_simulated_s = sum(e.short_duration_s if short else e.duration_s for e in experiments)
     ours: dict[str, float] = {}
@@ -239,19 +274,27 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--short", action="store_true", help="short forms (a smoke test, not a reproduction)")
     parser.add_argument("--table-only", action="store_true",
                         help="run nothing: build the table from the newest full run of each experiment in --out")
+    parser.add_argument("--arm", default=None,
+                        help=f"run the experiments that simulate {DEFAULT_ARM} on this set instead (e.g. "
+                             f"{IDEAL_ARM}, the design-rule arm); the table of the main set shows the newest "
+                             f"full runs on {IDEAL_ARM} beside it")
     parser.add_argument("experiments", nargs="*", help="only these experiments (default: all)")
     args = parser.parse_args(argv)
     names = args.experiments or list_experiments()
     failed: dict[str, str] = {}
     try:
+        if args.arm is not None:
+            load_arm_parameters(args.arm)                 # an unknown set stops before anything runs
         if args.table_only:
-            ours, absent = latest_rows(args.out, names)
+            ours, absent = latest_rows(args.out, names, args.arm)
             if absent:
                 print(f"no full run yet of: {', '.join(absent)}", file=sys.stderr)
         else:
-            ours, failed = run_all(names, args.out, args.short, ProgressReport(sys.stderr))
-        rows, missing = build_table(ours, load_notes(), args.out / "reproduction", failed)
-    except (ExperimentError, RuntimeError, FileNotFoundError, TimeoutError) as exc:
+            ours, failed = run_all(names, args.out, args.short, ProgressReport(sys.stderr), args.arm)
+        ideal = latest_rows(args.out, names, IDEAL_ARM)[0] if args.arm is None else None
+        table_dir = args.out / ("reproduction" if args.arm is None else f"reproduction_{Path(args.arm).stem}")
+        rows, missing = build_table(ours, load_notes(), table_dir, failed, ideal)
+    except (ExperimentError, ParameterError, RuntimeError, FileNotFoundError, TimeoutError) as exc:
         print(f"ddarm_tools reproduce-thesis: error: {exc}", file=sys.stderr)
         return 2
     print(f"{'quantity':58s} {'seed':>9s} {'ours':>9s} {'error':>9s}  {'role':12s} verdict")

@@ -18,7 +18,7 @@ from pathlib import Path
 from ddarm_description import topics as T
 from ddarm_tools.analysis import cli as analysis_cli
 
-from .definition import JOINTS, Experiment, ExperimentError, arm_name
+from .definition import JOINTS, Analysis, Experiment, ExperimentError, arm_name
 from .graph import Graph, executable
 
 PROGRESS_PERIOD_S = 5.0
@@ -98,7 +98,9 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
             commander["reference_file"] = str(Path(experiment.path).parent / commander["reference_file"])
         sections[T.COMMANDER_NODE] = {"use_sim_time": True, "arm": arm, **commander}
     if experiment.estimator is not None:
-        sections[T.ESTIMATOR_NODE] = {"use_sim_time": True, **experiment.estimator}
+        # the estimator reads its sensors' gains and its motors from the simulated arm set
+        sections[T.ESTIMATOR_NODE] = {"use_sim_time": True, "arm": arm, **_calibration_of(arm),
+                                      **experiment.estimator}
     # who must hear tick 0 (servos wait for each tick's estimate and reference; the simulator stops
     # waiting for a joint after lockstep_timeout_s)
     listeners = T.startup_wiring(list(sections))
@@ -148,22 +150,23 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     wall_s = time.monotonic() - started
 
     bag = run_dir / "bag"
-    metrics: dict = {"experiment": experiment.name, "short": short, "duration_s": duration, "wall_s": wall_s,
-                     "analyses": {}}
+    metrics: dict = {"experiment": experiment.name, "arm": arm, "short": short, "duration_s": duration,
+                     "wall_s": wall_s, "analyses": {}}
     counts = bag / "counts.json"
     if counts.exists():
         metrics["recorded_messages"] = json.loads(counts.read_text())
     for analysis in experiment.analyses:
         out = run_dir / analysis.name
+        args = [*analysis.args, *_arm_argument(analysis, arm)]
         if analysis.package:
             log = run_dir / "logs" / f"{analysis.name}.log"
             with open(log, "w") as stream:
                 code = subprocess.run([str(executable(analysis.package, analysis.command)), "--bag", str(bag),
-                                       "--out", str(out), *analysis.args], stdout=stream, stderr=subprocess.STDOUT,
+                                       "--out", str(out), *args], stdout=stream, stderr=subprocess.STDOUT,
                                       env=env).returncode
             where = f"; see {log}"
         else:
-            code = analysis_cli.main([analysis.command, "--bag", str(bag), "--out", str(out), *analysis.args])
+            code = analysis_cli.main([analysis.command, "--bag", str(bag), "--out", str(out), *args])
             where = ""
         if code != 0:
             raise RuntimeError(f"{experiment.name}: analysis {analysis.name} failed (exit {code}){where}")
@@ -179,6 +182,29 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
     _write_report(experiment, run_dir, metrics)
     return RunResult(run_dir, bag, metrics, rows)
+
+
+def _arm_argument(analysis: Analysis, arm: str) -> list[str]:
+    """``--arm ARM`` for an analysis that models the arm (so it uses the simulated set), unless given."""
+    if "--arm" in analysis.args:
+        return []
+    if analysis.package:
+        return ["--arm", arm] if (analysis.package, analysis.command) in ARM_AWARE_TOOLS else []
+    from ddarm_tools.analysis.registry import ANALYSES
+    return ["--arm", arm] if ANALYSES[analysis.command].needs_arm else []
+
+
+ARM_AWARE_TOOLS = {("ddarm_tools", "calibrate")}
+"""Package executables an experiment may run that take ``--arm``."""
+
+
+def _calibration_of(arm: str) -> dict[str, str]:
+    """The estimator's shipped calibration for a shipped arm set (calibration_<arm>.yaml), if any;
+    else nothing (the node's default, made on mit_3dof: its gains are relative to the sensors'
+    nominal gain, so they hold on a set with other sensor gains)."""
+    from ddarm_torque_estimator.estimator_node import resolve_calibration_path
+    name = f"calibration_{arm}.yaml"
+    return {"calibration_file": name} if os.sep not in arm and resolve_calibration_path(name).exists() else {}
 
 
 def _write_report(experiment: Experiment, run_dir: Path, metrics: dict) -> None:

@@ -1,0 +1,155 @@
+# Written by `ddarm_tools identify` (docs/IDENTIFICATION.md): the base set with the unknowns
+# fitted to the fit rows of ddarm_tools/config/thesis_roles.yaml; see provenance. Rerun, do not edit.
+# The base set's comments say why each of its numbers is what it is.
+name: mit_3dof_identified
+description: Decoupled MIT 3-dof direct-drive arm (six-bar parallelogram, balanced forearm), with the servo loops
+  and sensors fitted to the thesis's fit rows by `ddarm_tools identify` (provenance below)
+kind: parallel_drive
+plane: vertical
+base_yaw: true
+shoulder_height_m: 0.5
+gravity_m_s2: 9.81
+joints:
+  joint1: {lower_deg: -170.0, upper_deg: 170.0, motor: bl35, motor_height_m: 0.05}
+  joint2: {lower_deg: 20.0, upper_deg: 160.0, motor: bl25, motor_lateral_m: -0.22}
+  joint3: {lower_deg: -80.0, upper_deg: 60.0, motor: bl25, motor_lateral_m: 0.3}
+relative_limits_deg: [-150.0, -30.0]
+links:
+  link1:
+    role: base
+    mass_kg: 8.0
+    com_xyz_m: [0.0, 0.0, 0.3]
+    inertia_kg_m2: [0.3, 0.3, 0.12]
+  link2:
+    role: upper_arm
+    length_m: 0.45
+    mass_kg: 4.5
+    com_m: 0.0
+    lateral_m: -0.03125
+    inertia_kg_m2: [0.02, 0.6, 0.59]
+  link3:
+    role: crank
+    length_m: 0.15
+    mass_kg: 2.0
+    com_m: 0.0
+    lateral_m: 0.15
+    inertia_kg_m2: [0.004, 0.03, 0.028]
+  link4:
+    role: counter_coupler
+    length_m: 0.45
+    mass_kg: 1.25
+    com_m: 0.225
+    lateral_m: -0.15
+    inertia_kg_m2: [0.0005, 0.0213, 0.0211]
+  link5:
+    role: coupler
+    length_m: 0.45
+    mass_kg: 1.25
+    com_m: 0.225
+    lateral_m: 0.15
+    inertia_kg_m2: [0.0005, 0.0213, 0.0211]
+  link6:
+    role: forearm
+    length_m: 0.6
+    mass_kg: 6.0
+    com_m: 0.0
+    lateral_m: -0.03125
+    inertia_kg_m2: [0.03, 0.65, 0.63]
+servo_design:
+  joint1: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.622481, torque_feedforward: false}
+  joint2: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.622481, torque_feedforward: false}
+  joint3: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.622481, torque_feedforward: false}
+catalogue_overrides:
+  motors:
+    bl25:
+      torque_ripple:
+      - {per_revolution: 18, amplitude: 0.065713, phase_rad: 0.3}
+      - {per_revolution: 36, amplitude: 0.049285, phase_rad: 1.7}
+  sensors: {isolation_gain_v_per_v: 113.69763}
+provenance:
+  base: mit_3dof
+  fitted_at: '2026-12-18T11:03:49Z'
+  command: ddarm_tools identify
+  tolerance_pct: 2.0
+  roles: ddarm_tools/config/thesis_roles.yaml
+  unknowns:
+    pv_speed:
+      sets: 'servo_design.<every joint>.pv_speed_factor: the PV cascade rule on the lag τ/factor, ζ = 0.5 kept (the
+        thesis: ''fairly slow and poor in damping''); one factor for every joint, measured on joint 2'
+      row: yt.step.delay.pv
+      experiment: step_pv
+      thesis: 82.0
+      measured: 80.405625
+      value: 0.142526
+      residual_pct: -1.944
+      converged: true
+      runs:
+      - {value: 1.0, measured: 28.734868}
+      - {value: 0.350425, measured: 34.952273}
+      - {value: 0.05, measured: 293.9325}
+      - {value: 0.160677, measured: 70.854333}
+      - {value: 0.142526, measured: 80.405625}
+    pva_base:
+      sets: 'servo_design.joint1.pva_pole_ratio_factor: the base''s PVA triple pole (K_p ∝ its cube)'
+      row: yt.stiffness.base
+      experiment: stiffness_base
+      thesis: 300.0
+      measured: 299.5741
+      value: 0.672469
+      residual_pct: -0.142
+      converged: true
+      runs:
+      - {value: 1.0, measured: 986.518738}
+      - {value: 0.672469, measured: 299.5741}
+    pva_arm:
+      sets: 'servo_design.joint2/joint3.pva_pole_ratio_factor: joints 2-3''s PVA triple pole'
+      row: yt.stiffness.other
+      experiment: stiffness_arm
+      thesis: 416.0
+      measured: 415.942955
+      value: 1.077284
+      residual_pct: -0.014
+      converged: true
+      runs:
+      - {value: 1.0, measured: 332.738019}
+      - {value: 1.077284, measured: 415.942955}
+    torque_gain:
+      sets: 'servo_design.<every joint>.torque_loop_gain_factor with torque_feedforward false: the torque PI''s
+        gain, acting alone (with the demand fed forward the step is the current loop''s whatever the gain: 1.15
+        ms at the rule''s gain, 1.64 ms at 1/100 of it; docs/IDENTIFICATION.md)'
+      row: yt.torque.delay
+      experiment: torque_step
+      thesis: 6.0
+      measured: 5.994465
+      value: 0.622481
+      residual_pct: -0.092
+      converged: true
+      runs:
+      - {value: 1.0, measured: 3.627165}
+      - {value: 0.604527, measured: 6.189366}
+      - {value: 0.622481, measured: 5.994465}
+    ripple:
+      sets: 'catalogue_overrides.motors.bl25.torque_ripple: every Kt(θ) harmonic''s amplitude times the factor'
+      row: yt.ripple.raw
+      experiment: torque_ripple
+      thesis: 10.0
+      measured: 10.067569
+      value: 1.642833
+      residual_pct: 0.676
+      converged: true
+      runs:
+      - {value: 1.0, measured: 6.272244}
+      - {value: 1.594326, measured: 9.722311}
+      - {value: 1.642833, measured: 10.067569}
+    adc_gain:
+      sets: 'catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator''s ADC path gain times the factor
+        (the servo''s own current signal, the amplifier''s K_i feedback, is not this path)'
+      row: yt.cal.cw
+      experiment: torque_calibration
+      thesis: 0.223
+      measured: 0.223033
+      value: 3.789921
+      residual_pct: 0.015
+      converged: true
+      runs:
+      - {value: 3.789921, measured: 0.223033}

@@ -1,0 +1,316 @@
+"""`ddarm_tools identify`: fit the arm set's unknowns to the thesis's fit rows, write the identified set.
+
+    ddarm_tools identify [--base mit_3dof] [--name mit_3dof_identified] [--only pv_speed ...]
+                         [--short] [--composed] [--tolerance-pct 2] [--max-runs 6]
+
+Each unknown is one scalar of the parameter set, fixed by one fit row of
+``config/thesis_roles.yaml`` (declared before any fit ran; a row declared ``validation`` is never
+fitted, and the command refuses to fit one). For each, the row's experiment runs through the graph
+on a candidate set and the scalar is moved by a secant step in log-log space until the row is
+within the tolerance of the thesis's value, or the runs are spent. The unknowns are fitted one after
+another in the order of ``UNKNOWNS``: each changes its own row and no earlier one (the order is
+chosen so; docs/IDENTIFICATION.md). The result is written as a parameter set of ddarm_description
+(the base set plus ``servo_design`` / ``catalogue_overrides``) with a ``provenance`` section: which
+row fixed which value, from which runs, with what residual.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ddarm_description.paths import config_dir
+
+from .definition import load_experiment
+from .reproduce import load_seed_values, seed_file, tools_config_dir
+from .roles import ROLES_FILE, load_roles
+
+Apply = Callable[[dict[str, Any], float], None]
+"""``apply(arm_data, value)``: set the unknown's value in a parameter-set mapping (in place)."""
+
+
+@dataclass(frozen=True)
+class Unknown:
+    """One scalar fitted to one row."""
+    name: str
+    row: str
+    experiment: str
+    exponent: float
+    """Expected d log(row) / d log(value): the first secant step's slope (the design model's)."""
+    bounds: tuple[float, float]
+    apply: Apply
+    describes: str
+
+
+@dataclass
+class FitResult:
+    value: float
+    measured: float
+    target: float
+    converged: bool
+    history: list[tuple[float, float]] = field(default_factory=list)
+    """(value, measured row) of every run, in order."""
+
+    @property
+    def residual_pct(self) -> float:
+        return 100.0 * (self.measured / self.target - 1.0)
+
+
+class FitError(RuntimeError):
+    pass
+
+
+def fit_scalar(measure: Callable[[float], float], target: float, start: float, exponent: float,
+               bounds: tuple[float, float], tolerance: float = 0.02, max_runs: int = 6) -> FitResult:
+    """Find ``value`` with ``measure(value)`` within ``tolerance`` (relative) of ``target``.
+
+    Secant in log-log space: a power law ``row ∝ value^k`` is solved in one step once k is known;
+    k starts at ``exponent`` and is then taken from the last two runs (kept at the sign of
+    ``exponent`` and within 0.2-5 times it, so one noisy run cannot send the step the wrong way).
+    ``value`` stays within ``bounds``; a value pinned at a bound with the row still outside the
+    tolerance ends the fit unconverged."""
+    if not (target > 0.0 and math.isfinite(target)):
+        raise FitError(f"target must be a positive finite number, got {target}")
+    lo, hi = bounds
+    if not (0.0 < lo <= start <= hi):
+        raise FitError(f"start {start} must lie within the bounds {bounds} (> 0)")
+    history: list[tuple[float, float]] = []
+    value, slope = start, exponent
+    for _ in range(max_runs):
+        measured = float(measure(value))
+        if not (measured > 0.0 and math.isfinite(measured)):
+            raise FitError(f"the row measured {measured} at value {value:.6g}: a fit needs positive finite values")
+        history.append((value, measured))
+        if abs(measured / target - 1.0) <= tolerance:
+            return FitResult(value, measured, target, True, history)
+        if len(history) >= 2:
+            (v0, m0), (v1, m1) = history[-2], history[-1]
+            if v0 != v1 and m0 != m1:
+                k = math.log(m1 / m0) / math.log(v1 / v0)
+                if k * exponent > 0.0:
+                    slope = math.copysign(min(max(abs(k), 0.2 * abs(exponent)), 5.0 * abs(exponent)), exponent)
+        new = min(max(value * (target / measured) ** (1.0 / slope), lo), hi)
+        if new == value:
+            break                                   # pinned at a bound
+        value = new
+    best = min(history, key=lambda h: abs(math.log(h[1] / target)))
+    return FitResult(best[0], best[1], target, False, history)
+
+
+# ---------------------------------------------------------------- the unknowns
+def _set(data: dict[str, Any], path: tuple[str, ...], value: Any) -> None:
+    for key in path[:-1]:
+        data = data.setdefault(key, {})
+    data[path[-1]] = value
+
+
+def _servo_factor(joints: tuple[str, ...], name: str) -> Apply:
+    def apply(data: dict[str, Any], value: float) -> None:
+        for joint in joints:
+            _set(data, ("servo_design", joint, name), round(value, 6))
+    return apply
+
+
+def _torque_loop(data: dict[str, Any], value: float) -> None:
+    _servo_factor(("joint1", "joint2", "joint3"), "torque_loop_gain_factor")(data, value)
+    for joint in ("joint1", "joint2", "joint3"):
+        _set(data, ("servo_design", joint, "torque_feedforward"), False)
+
+
+def _motors_yaml() -> dict[str, Any]:
+    return yaml.safe_load((config_dir() / "motors.yaml").read_text())
+
+
+def _isolation_gain(data: dict[str, Any], value: float) -> None:
+    nominal = _motors_yaml()["sensors"]["isolation_gain_v_per_v"]
+    _set(data, ("catalogue_overrides", "sensors", "isolation_gain_v_per_v"), round(nominal * value, 6))
+
+
+def _ripple(motor: str) -> Apply:
+    def apply(data: dict[str, Any], value: float) -> None:
+        harmonics = copy.deepcopy(_motors_yaml()["motors"][motor]["torque_ripple"])
+        for h in harmonics:
+            h["amplitude"] = round(h["amplitude"] * value, 6)
+        _set(data, ("catalogue_overrides", "motors", motor, "torque_ripple"), harmonics)
+    return apply
+
+
+UNKNOWNS: tuple[Unknown, ...] = (
+    Unknown("pv_speed", "yt.step.delay.pv", "step_pv", -1.0, (0.05, 2.0),
+            _servo_factor(("joint1", "joint2", "joint3"), "pv_speed_factor"),
+            "servo_design.<every joint>.pv_speed_factor: the PV cascade rule on the lag τ/factor, ζ = 0.5 kept "
+            "(the thesis: 'fairly slow and poor in damping'); one factor for every joint, measured on joint 2"),
+    Unknown("pva_base", "yt.stiffness.base", "stiffness_base", 3.0, (0.34, 3.0),
+            _servo_factor(("joint1",), "pva_pole_ratio_factor"),
+            "servo_design.joint1.pva_pole_ratio_factor: the base's PVA triple pole (K_p ∝ its cube)"),
+    Unknown("pva_arm", "yt.stiffness.other", "stiffness_arm", 3.0, (0.34, 3.0),
+            _servo_factor(("joint2", "joint3"), "pva_pole_ratio_factor"),
+            "servo_design.joint2/joint3.pva_pole_ratio_factor: joints 2-3's PVA triple pole"),
+    Unknown("torque_gain", "yt.torque.delay", "torque_step", -1.0, (0.01, 5.0), _torque_loop,
+            "servo_design.<every joint>.torque_loop_gain_factor with torque_feedforward false: the torque PI's "
+            "gain, acting alone (with the demand fed forward the step is the current loop's whatever the gain: "
+            "1.15 ms at the rule's gain, 1.64 ms at 1/100 of it; docs/IDENTIFICATION.md)"),
+    Unknown("ripple", "yt.ripple.raw", "torque_ripple", 1.0, (0.1, 10.0), _ripple("bl25"),
+            "catalogue_overrides.motors.bl25.torque_ripple: every Kt(θ) harmonic's amplitude times the factor"),
+    Unknown("adc_gain", "yt.cal.cw", "torque_calibration", 1.0, (0.1, 10.0), _isolation_gain,
+            "catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator's ADC path gain times the factor "
+            "(the servo's own current signal, the amplifier's K_i feedback, is not this path)"),
+)
+"""In fitting order: no unknown changes the row of one before it (the ADC gain, last, changes
+only what the estimator sees; the ripple's row is a ratio and does not see the ADC gain)."""
+
+
+def seed_values() -> dict[str, float]:
+    return {s.id: float(s.seed_value) for s in load_seed_values(seed_file())}
+
+
+def candidate_set(base: dict[str, Any], values: dict[str, float], name: str) -> dict[str, Any]:
+    data = copy.deepcopy(base)
+    data["name"] = name
+    by_name = {u.name: u for u in UNKNOWNS}
+    for unknown, value in values.items():
+        by_name[unknown].apply(data, value)
+    return data
+
+
+def _write_set(data: dict[str, Any], path: Path, header: str = "") -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(header + yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=110,
+                                            default_flow_style=None))
+    return path
+
+
+def identify(base_name: str, name: str, unknowns: list[Unknown], out_root: Path, short: bool, composed: bool,
+             tolerance: float, max_runs: int, log: Callable[[str], None] = print) -> Identified:
+    """Fit ``unknowns`` in order on ``base_name``; returns the identified set and its chosen runs."""
+    from ddarm_description.params import resolve_arm_path
+
+    from .runner import run_experiment
+    seeds = seed_values()
+    roles, _ = load_roles(tools_config_dir() / ROLES_FILE, list(seeds))
+    for u in unknowns:
+        role = roles.get(u.row)
+        if role is None or role.role != "fit":
+            raise FitError(f"{u.name}: row {u.row} is declared {role.role if role else 'nowhere'} in "
+                           f"thesis_roles.yaml, not fit: it cannot fix a parameter")
+    base = yaml.safe_load(resolve_arm_path(base_name).read_text())
+    values: dict[str, float] = {}
+    provenance: dict[str, Any] = {}
+    chosen_runs: dict[str, Path] = {}
+    for u in unknowns:
+        experiment = load_experiment(u.experiment)
+        runs: list[str] = []
+
+        def measure(value: float, u: Unknown = u, experiment=experiment, runs=runs) -> float:
+            trial = candidate_set(base, {**values, u.name: value}, name)
+            path = _write_set(trial, out_root / "sets" / f"{u.name}-{len(runs)}.yaml")
+            run = run_experiment(replace(experiment, sim={**experiment.sim, "arm": str(path)}), out_root,
+                                 short=short, composed=composed)
+            runs.append(str(run.run_dir))
+            log(f"identify: {u.name} = {value:.5g}: {u.row} = {run.rows[u.row]:.5g} "
+                f"(thesis {seeds[u.row]:g}) [{run.run_dir.name}]")
+            return run.rows[u.row]
+
+        # an identified base starts each unknown from its fitted value (a refit confirms it in one run)
+        record = (base.get("provenance") or {}).get("unknowns", {}).get(u.name, {})
+        start = record["value"] if record.get("converged") else 1.0
+        result = fit_scalar(measure, seeds[u.row], start, u.exponent, u.bounds, tolerance, max_runs)
+        values[u.name] = result.value
+        chosen_runs[u.name] = Path(runs[[v for v, _ in result.history].index(result.value)])
+        provenance[u.name] = {
+            "sets": u.describes, "row": u.row, "experiment": u.experiment + (" (short form)" if short else ""),
+            "thesis": seeds[u.row], "measured": round(result.measured, 6), "value": round(result.value, 6),
+            "residual_pct": round(result.residual_pct, 3), "converged": result.converged,
+            "runs": [{"value": round(v, 6), "measured": round(m, 6)} for v, m in result.history]}
+        log(f"identify: {u.name} = {result.value:.5g}, {u.row} {result.residual_pct:+.2f} % of the thesis"
+            f"{'' if result.converged else ' (NOT within the tolerance)'}")
+    data = candidate_set(base, values, name)
+    # refitting some unknowns of an identified set keeps the record of the others
+    earlier = base.get("provenance") or {}
+    if not earlier:
+        data["description"] = (f"{base.get('description', base_name)}, with the servo loops and sensors fitted "
+                               f"to the thesis's fit rows by `ddarm_tools identify` (provenance below)")
+    data["provenance"] = {"base": earlier.get("base", base_name),
+                          "fitted_at": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+                          "command": "ddarm_tools identify" + (" --short" if short else ""),
+                          "tolerance_pct": 100.0 * tolerance, "roles": "ddarm_tools/config/thesis_roles.yaml",
+                          "unknowns": {**earlier.get("unknowns", {}), **provenance}}
+    return Identified(data, chosen_runs)
+
+
+@dataclass(frozen=True)
+class Identified:
+    data: dict[str, Any]
+    """The identified parameter set, as written."""
+    runs: dict[str, Path]
+    """Per fitted unknown: the run directory of the value chosen."""
+
+    def calibration(self) -> Path | None:
+        """The estimator calibration that the ADC-gain fit's chosen run wrote: the torque_calibration
+        experiment on the identified set (ripple and sensor gain as fitted), or None."""
+        run = self.runs.get("adc_gain")
+        path = run / "calibrate" / "calibration.yaml" if run else None
+        return path if path is not None and path.exists() else None
+
+
+HEADER = ("# Written by `ddarm_tools identify` (docs/IDENTIFICATION.md): the base set with the unknowns\n"
+          "# fitted to the fit rows of ddarm_tools/config/thesis_roles.yaml; see provenance. Rerun, do not edit.\n"
+          "# The base set's comments say why each of its numbers is what it is.\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    names = [u.name for u in UNKNOWNS]
+    p = argparse.ArgumentParser(prog="ddarm_tools identify", description=__doc__.split("\n")[0])
+    p.add_argument("--base", default="mit_3dof", help="parameter set the unknowns are fitted on (an identified "
+                   "set: refit the --only unknowns, keep the others and their record)")
+    p.add_argument("--name", default="mit_3dof_identified", help="name of the identified set")
+    p.add_argument("--output", type=Path, default=None,
+                   help="YAML to write (default: ddarm_description/config/<name>.yaml, from the source tree's root)")
+    p.add_argument("--calibration-output", type=Path, default=None,
+                   help="estimator calibration of the identified set, written when the ADC gain is fitted "
+                        "(default: ddarm_torque_estimator/config/calibration_<name>.yaml)")
+    p.add_argument("--only", nargs="+", choices=names, default=None, help="fit these unknowns only (in order)")
+    p.add_argument("--short", action="store_true", help="the experiments' short CI forms")
+    p.add_argument("--composed", action="store_true", help="every node in one process (faster)")
+    p.add_argument("--tolerance-pct", type=float, default=2.0, help="stop once the row is this close (%%)")
+    p.add_argument("--max-runs", type=int, default=6, help="runs per unknown at most")
+    p.add_argument("--out", type=Path, default=Path("runs/identify"), help="run directories go here")
+    a = p.parse_args(argv)
+    if not (0.0 < a.tolerance_pct < 50.0 and math.isfinite(a.tolerance_pct)):
+        p.error(f"--tolerance-pct must be in (0, 50), got {a.tolerance_pct}")
+    if a.max_runs < 1:
+        p.error(f"--max-runs must be >= 1, got {a.max_runs}")
+    chosen = [u for u in UNKNOWNS if a.only is None or u.name in a.only]
+    output = a.output or Path("ddarm_description") / "config" / f"{a.name}.yaml"
+    if not output.parent.is_dir():
+        p.error(f"{output.parent} is not a directory: run from the source tree (then scripts/setup.sh installs "
+                f"the set) or give --output")
+    calibration_output = a.calibration_output or (Path("ddarm_torque_estimator") / "config" /
+                                                  f"calibration_{a.name}.yaml")
+    try:
+        result = identify(a.base, a.name, chosen, a.out, a.short, a.composed, a.tolerance_pct / 100.0, a.max_runs)
+    except (FitError, ValueError, RuntimeError) as exc:
+        print(f"ddarm_tools identify: error: {exc}", file=sys.stderr)
+        return 1
+    data = result.data
+    _write_set(data, output, HEADER)
+    print(f"ddarm_tools identify: wrote {output}")
+    calibration = result.calibration()
+    if calibration is not None:
+        calibration_output.parent.mkdir(parents=True, exist_ok=True)
+        calibration_output.write_text(f"# The estimator's calibration of {a.name}: written by `calibrate` in the "
+                                      f"torque_calibration run that fixed its ADC gain (ddarm_tools identify)\n"
+                                      + calibration.read_text())
+        print(f"ddarm_tools identify: wrote {calibration_output} (from {calibration})")
+    failed = [n for n, v in data["provenance"]["unknowns"].items() if not v["converged"]]
+    if failed:
+        print(f"ddarm_tools identify: not within {a.tolerance_pct:g} %: {', '.join(failed)}", file=sys.stderr)
+    return 0

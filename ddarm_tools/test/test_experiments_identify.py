@@ -1,0 +1,92 @@
+"""`ddarm_tools identify`: the secant fit on known laws, bad input, and one real fit in short form."""
+
+import pytest
+import yaml
+
+from ddarm_description import load_arm
+from ddarm_description.paths import config_dir
+from ddarm_tools.experiments import identify as idf
+
+
+@pytest.mark.parametrize("exponent, true_k", [(-1.0, -1.0), (-1.0, -0.6), (3.0, 3.0), (3.0, 2.2), (1.0, 1.4)])
+def test_the_secant_finds_a_power_law_within_the_tolerance(exponent, true_k):
+    """A row ∝ value^k with k unknown to the fit (it starts from ``exponent``): within 1 % in at most
+    five runs from a start 3× off the answer."""
+    answer = 0.35
+    measure = lambda v: 82.0 * (v / answer) ** true_k
+    r = idf.fit_scalar(measure, 82.0, 1.0, exponent, (0.01, 10.0), tolerance=0.01, max_runs=5)
+    assert r.converged and abs(r.residual_pct) <= 1.0, r
+    assert r.value == pytest.approx(answer, rel=0.01 / abs(true_k) + 1e-9)
+    assert len(r.history) <= 5
+
+
+def test_a_value_pinned_at_its_bound_ends_unconverged_with_the_best_run():
+    r = idf.fit_scalar(lambda v: 10.0 * v, 100.0, 1.0, 1.0, (0.1, 2.0), tolerance=0.02, max_runs=6)
+    assert not r.converged and r.value == 2.0 and r.measured == 20.0
+    assert len(r.history) == 2                        # the second run hit the bound; no third
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), 0.0, -3.0])
+def test_a_run_that_measures_no_positive_finite_row_stops_the_fit(bad):
+    with pytest.raises(idf.FitError, match="positive finite"):
+        idf.fit_scalar(lambda v: bad, 82.0, 1.0, -1.0, (0.01, 10.0))
+
+
+@pytest.mark.parametrize("target, start, bounds", [(float("nan"), 1.0, (0.1, 2.0)), (-1.0, 1.0, (0.1, 2.0)),
+                                                   (1.0, 5.0, (0.1, 2.0)), (1.0, 1.0, (0.0, 2.0))])
+def test_bad_targets_and_starts_are_refused(target, start, bounds):
+    with pytest.raises(idf.FitError):
+        idf.fit_scalar(lambda v: v, target, start, 1.0, bounds)
+
+
+def test_every_unknown_writes_a_set_that_loads_and_changes_what_it_says(tmp_path):
+    base = yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
+    data = idf.candidate_set(base, {u.name: 0.5 for u in idf.UNKNOWNS}, "trial")
+    path = tmp_path / "trial.yaml"
+    path.write_text(yaml.safe_dump(data))
+    arm, ideal = load_arm(path), load_arm("mit_3dof")
+    for joint in arm.joint_names:
+        d = arm.params.servo_design_of(joint)
+        assert d.pv_speed_factor == 0.5 and d.pva_pole_ratio_factor == 0.5 and d.torque_loop_gain_factor == 0.5
+    assert arm.catalogue.sensors.isolation_gain_v_per_v == 0.5 * ideal.catalogue.sensors.isolation_gain_v_per_v
+    for h, h0 in zip(arm.catalogue.motor("bl25").torque_ripple, ideal.catalogue.motor("bl25").torque_ripple):
+        assert h.amplitude == pytest.approx(0.5 * h0.amplitude) and h.phase_rad == h0.phase_rad
+    assert arm.catalogue.motor("bl35") == ideal.catalogue.motor("bl35")
+
+
+def test_a_validation_row_cannot_be_fitted(tmp_path):
+    cheat = idf.Unknown("bw", "yt.bw.base", "bandwidth_base", -1.0, (0.1, 10.0),
+                        idf._servo_factor(("joint1",), "pv_speed_factor"), "the base bandwidth")
+    with pytest.raises(idf.FitError, match="declared validation"):
+        idf.identify("mit_3dof", "x", [cheat], tmp_path, True, False, 0.02, 3)
+    assert not list(tmp_path.iterdir())                      # refused before anything ran
+
+
+def test_bad_command_lines_are_refused(capsys):
+    for argv in (["--tolerance-pct", "nan"], ["--tolerance-pct", "0"], ["--max-runs", "0"], ["--only", "kp"]):
+        with pytest.raises(SystemExit) as exit_:
+            idf.main(argv)
+        assert exit_.value.code == 2
+    assert "--max-runs must be >= 1" in capsys.readouterr().err
+
+
+def test_identify_fits_the_pv_loop_to_the_thesis_delay_through_the_graph(tmp_path):
+    """The command itself, on the graph, in short form: the PV speed factor only, two runs. From the
+    rule (28.7 ms against 82 ms) the second run is closer to the thesis than the first; the set it
+    writes loads, slows PV on every joint, and records both runs in its provenance."""
+    import subprocess
+    import sys
+
+    from ddarm_description.testing import held_domain
+    out = tmp_path / "identified.yaml"
+    with held_domain() as (_, env):
+        done = subprocess.run([sys.executable, "-m", "ddarm_tools.cli", "identify", "--only", "pv_speed", "--short",
+                               "--max-runs", "2", "--output", str(out), "--out", str(tmp_path / "runs")],
+                              env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    arm = load_arm(out)
+    record = arm.params.provenance["unknowns"]["pv_speed"]
+    (v0, m0), (v1, m1) = [(r["value"], r["measured"]) for r in record["runs"]]
+    assert v0 == 1.0 and v1 < 1.0 and abs(m1 - 82.0) < abs(m0 - 82.0), record
+    assert record["row"] == "yt.step.delay.pv" and record["thesis"] == 82.0
+    assert {arm.params.servo_design_of(j).pv_speed_factor for j in arm.joint_names} == {record["value"]}
