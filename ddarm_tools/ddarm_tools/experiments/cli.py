@@ -6,7 +6,7 @@ import re
 import sys
 from pathlib import Path
 
-from . import identify, reproduce
+from . import identify, perturbations, reproduce
 from .definition import ExperimentError, list_experiments, load_experiment
 from .progress import ProgressReport
 from .runner import run_experiment
@@ -24,9 +24,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     # listed for --help; its arguments go to reproduce.main unparsed (see PASSTHROUGH)
     sub.add_parser("reproduce-thesis", help="run every experiment and write the seed-vs-ours table")
     sub.add_parser("identify", help="fit the arm set's unknowns to the thesis's fit rows (mit_3dof_identified)")
+    sub.add_parser("perturb", help="payload and motor-swap runs of the identified arm beside the design model")
 
 
-PASSTHROUGH = {"reproduce-thesis": reproduce.main, "identify": identify.main}
+PASSTHROUGH = {"reproduce-thesis": reproduce.main, "identify": identify.main, "perturb": perturbations.main}
 """Subcommands with their own argument parser: ``ddarm_tools reproduce-thesis --help`` shows it."""
 
 

@@ -1,0 +1,186 @@
+"""Perturbations of the identified arm (issue 14 item 6): does it move like a physical arm?
+
+    ddarm_tools perturb [--arm mit_3dof_identified] [--short] [--composed] [--out runs/perturb]
+
+Two changes a design model can predict: a 5 kg point payload at the tip (the simulator's
+``payload_kg``; the servos' model does not know it, as a real servo would not), and the motors of
+joints 1 and 2 swapped (the 25 cm motor on the base, the 35 cm one on joint 2; the servos design
+their gains on the swapped arm, as they would after a rebuild). For each, the base's bandwidth and
+stiffness experiments run on the identified arm and on the perturbed one, and the measured ratio
+is printed beside the design model's:
+
+- stiffness = K_p / r² of the base's hold (PVA) law, K_p from the servo's design on the arm it
+  knows (``JointServo.torque_gains_nm``): a payload the servo does not know leaves K_p, so the
+  model predicts no change; swapped motors change J and the current lag τ in K_p = x³ J / τ²,
+  and when the load's torque F r exceeds what the drive gives the hold gives way: stiffness 0.
+- bandwidth at about 90° span: the design model's -3 dB point is the lower of the linear loop's
+  (the PV law's gains on the true inertia, ``closed_loop_polynomial``) and the torque-limited one,
+  where a sine of amplitude A at ω needs J A ω² = τ_max (τ_max: the drive's torque at the current
+  clamp at rest, k_t g I_inst).
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+EXPERIMENTS = {"bandwidth_base": "yt.bw.base", "stiffness_base": "yt.stiffness.base"}
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    name: str
+    description: str
+    payload_kg: float = 0.0
+    change_arm: Callable[[dict[str, Any]], None] | None = None
+
+
+def _swap_motors_1_2(data: dict[str, Any]) -> None:
+    j1, j2 = data["joints"]["joint1"], data["joints"]["joint2"]
+    j1["motor"], j2["motor"] = j2["motor"], j1["motor"]
+
+
+PERTURBATIONS = (
+    Perturbation("payload_5kg", "a 5 kg point payload at the tip (unknown to the servos)", payload_kg=5.0),
+    Perturbation("motors_1_2_swapped", "the motors of joints 1 and 2 swapped (bl25 on the base, bl35 on joint 2)",
+                 change_arm=_swap_motors_1_2),
+)
+
+
+# ---------------------------------------------------------------- the design model's predictions
+def _servo(arm, joint: str):
+    from ddarm_control.laws import JointServo
+    from ddarm_control.params import ServoParameters
+    return JointServo(ServoParameters(arm=str(arm.params.source), joint=joint), arm)
+
+
+def _torque_max_nm(servo, plant_arm) -> float:
+    """Joint 1's drive at its current clamp, at rest: k_t g I_clamp (docs/DRIVE_MODEL.md)."""
+    from ddarm_control.design import CurrentLoop
+    loop = CurrentLoop.from_drive(plant_arm.catalogue.drive(plant_arm.params.joints[0].motor))
+    return loop.kt_nm_per_a * loop.dc_gain * servo.current_limit_a
+
+
+def predicted_stiffness_n_per_mm(servo_arm, plant_arm, q: np.ndarray, reach_m: float, force_n: float) -> float:
+    """K_p / r² of joint 1's hold (PVA) law at ``q``, on the arm the servo designs on; 0 when the
+    load's torque F r exceeds what joint 1's drive gives (the hold saturates and gives way)."""
+    from ddarm_control.params import Mode
+    servo = _servo(servo_arm, "joint1")
+    servo.set_configuration(q)
+    if force_n * reach_m > _torque_max_nm(servo, plant_arm):
+        return 0.0
+    return servo.torque_gains_nm(Mode.POSITION_ACCEL)[0] / reach_m ** 2 / 1000.0
+
+
+def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: float) -> float:
+    """The lower of the PV loop's linear -3 dB point on the plant's true inertia and the torque-limited
+    frequency sqrt(τ_max / (J A)) (module docstring)."""
+    import scipy.optimize
+
+    from ddarm_control.params import Mode
+    servo = _servo(servo_arm, "joint1")
+    servo.set_configuration(q)
+    kp, kv, _ = servo.torque_gains_nm(Mode.POSITION)
+    j = float(plant_arm.inertia_matrix(q)[0, 0])
+    tau = servo.tau_s
+    gain = lambda w: abs(kp / (tau * j * (1j * w) ** 3 + j * (1j * w) ** 2 + kv * 1j * w + kp))  # noqa: E731
+    linear = scipy.optimize.brentq(lambda w: gain(w) - 1.0 / math.sqrt(2.0), 1e-3, 1e5) / (2.0 * math.pi)
+    limited = math.sqrt(_torque_max_nm(servo, plant_arm) / (j * amplitude_rad)) / (2.0 * math.pi)
+    return min(linear, limited)
+
+
+# ---------------------------------------------------------------- runs
+def perturbed_set(base: dict[str, Any], p: Perturbation) -> dict[str, Any]:
+    data = copy.deepcopy(base)
+    data["name"] = f"{base['name']}_{p.name}"
+    data.pop("provenance", None)
+    if p.change_arm is not None:
+        p.change_arm(data)
+    return data
+
+
+def run(arm: str, out_root: Path, short: bool, composed: bool,
+        log: Callable[[str], None] = print) -> list[dict[str, Any]]:
+    """Every perturbation × experiment: measured and predicted ratio to the unperturbed arm."""
+    from ddarm_description import load_arm
+    from ddarm_description.params import resolve_arm_path
+
+    from .definition import load_experiment
+    from .runner import run_experiment
+    base = yaml.safe_load(resolve_arm_path(arm).read_text())
+    sets_dir = out_root / "sets"
+    sets_dir.mkdir(parents=True, exist_ok=True)
+    reference = load_arm(arm)
+    measured_base: dict[str, float] = {}
+    results = []
+    for name, row in EXPERIMENTS.items():
+        experiment = load_experiment(name)
+        exp = replace(experiment, sim={**experiment.sim, "arm": arm})
+        measured_base[name] = run_experiment(exp, out_root, short=short, composed=composed).rows[row]
+        log(f"perturb: {name} on {arm}: {row} = {measured_base[name]:.4g}")
+    for p in PERTURBATIONS:
+        path = sets_dir / f"{p.name}.yaml"
+        path.write_text(yaml.safe_dump(perturbed_set(base, p), sort_keys=False, allow_unicode=True))
+        servo_arm = load_arm(path)                               # what the servos design on
+        plant_arm = load_arm(path, payload_kg=p.payload_kg)      # what the simulator moves
+        for name, row in EXPERIMENTS.items():
+            experiment = load_experiment(name)
+            sim = {**experiment.sim, "arm": str(path), "payload_kg": p.payload_kg}
+            result = run_experiment(replace(experiment, sim=sim), out_root, short=short, composed=composed)
+            q = np.radians(experiment.sim["initial_positions_deg"])
+            if name == "stiffness_base":
+                reach = float(np.hypot(*reference.tip_position(q)[:2]))
+                force = float(np.linalg.norm(experiment.sim["tip_force_n"]))
+                before = predicted_stiffness_n_per_mm(reference, reference, q, reach, force)
+                after = predicted_stiffness_n_per_mm(servo_arm, plant_arm, q, reach, force)
+            else:
+                amplitude = float(experiment.commander["amplitude"][0])
+                before = predicted_bandwidth_hz(reference, reference, q, amplitude)
+                after = predicted_bandwidth_hz(servo_arm, plant_arm, q, amplitude)
+            entry = {"perturbation": p.name, "description": p.description, "experiment": name, "row": row,
+                     "unperturbed": measured_base[name], "perturbed": result.rows[row],
+                     "measured_ratio": result.rows[row] / measured_base[name],
+                     "predicted_unperturbed": before, "predicted_perturbed": after,
+                     "predicted_ratio": after / before, "run": str(result.run_dir)}
+            results.append(entry)
+            log(f"perturb: {p.name}, {row}: measured × {entry['measured_ratio']:.3f}, "
+                f"design model × {entry['predicted_ratio']:.3f}")
+    return results
+
+
+def markdown(results: list[dict[str, Any]], arm: str) -> str:
+    lines = [f"| perturbation of `{arm}` | row | unperturbed | perturbed | measured ratio | design model's ratio |",
+             "|---|---|---|---|---|---|"]
+    for r in results:
+        lines.append(f"| {r['description']} | `{r['row']}` | {r['unperturbed']:.4g} | {r['perturbed']:.4g} | "
+                     f"× {r['measured_ratio']:.3f} | × {r['predicted_ratio']:.3f} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="ddarm_tools perturb", description=__doc__.split("\n")[0])
+    p.add_argument("--arm", default="mit_3dof_identified", help="the parameter set to perturb")
+    p.add_argument("--short", action="store_true", help="the experiments' short CI forms")
+    p.add_argument("--composed", action="store_true", help="every node in one process (faster)")
+    p.add_argument("--out", type=Path, default=Path("runs/perturb"), help="run directories and the report go here")
+    a = p.parse_args(argv)
+    try:
+        from ddarm_description import load_arm_parameters
+        load_arm_parameters(a.arm)
+        results = run(a.arm, a.out, a.short, a.composed)
+    except (ValueError, RuntimeError) as exc:
+        print(f"ddarm_tools perturb: error: {exc}", file=sys.stderr)
+        return 1
+    import json
+    (a.out / "perturbations.json").write_text(json.dumps(results, indent=2))
+    (a.out / "perturbations.md").write_text(markdown(results, a.arm))
+    print(markdown(results, a.arm), end="")
+    return 0

@@ -1,0 +1,66 @@
+"""The perturbation predictions (issue 14 item 6): what the design model says a payload and a motor
+swap do to the base's stiffness and bandwidth, checked against the model's own closed forms."""
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from ddarm_description import load_arm
+from ddarm_description.paths import config_dir
+from ddarm_tools.experiments import perturbations as P
+
+ARM = "mit_3dof_identified"
+Q_BANDWIDTH = np.radians([0.0, 90.0, -10.0])
+Q_STIFFNESS = np.radians([0.0, 60.0, -28.96])
+
+
+def _set(tmp_path, perturbation):
+    base = yaml.safe_load((config_dir() / f"{ARM}.yaml").read_text())
+    path = tmp_path / f"{perturbation.name}.yaml"
+    path.write_text(yaml.safe_dump(P.perturbed_set(base, perturbation)))
+    return load_arm(path), load_arm(path, payload_kg=perturbation.payload_kg)
+
+
+def test_the_swapped_set_has_the_motors_swapped_and_nothing_else(tmp_path):
+    swapped, _ = _set(tmp_path, P.PERTURBATIONS[1])
+    ideal = load_arm(ARM)
+    assert [j.motor for j in swapped.params.joints] == ["bl25", "bl35", "bl25"]
+    assert [j.motor for j in ideal.params.joints] == ["bl35", "bl25", "bl25"]
+    assert swapped.params.servo_design == ideal.params.servo_design and not swapped.params.provenance
+
+
+def test_a_payload_the_servo_does_not_know_leaves_the_predicted_stiffness(tmp_path):
+    servo_arm, plant_arm = _set(tmp_path, P.PERTURBATIONS[0])
+    assert plant_arm.inertia_matrix(Q_STIFFNESS)[0, 0] > servo_arm.inertia_matrix(Q_STIFFNESS)[0, 0] + 1.0
+    ref = load_arm(ARM)
+    assert P.predicted_stiffness_n_per_mm(servo_arm, plant_arm, Q_STIFFNESS, 0.75, 300.0) == pytest.approx(
+        P.predicted_stiffness_n_per_mm(ref, ref, Q_STIFFNESS, 0.75, 300.0), rel=1e-12)
+
+
+def test_a_load_beyond_the_drive_gives_no_stiffness(tmp_path):
+    """300 N at 0.75 m is 225 Nm: the bl35 holds it (about 614 Nm at its clamp), the bl25 on the
+    swapped base does not (about 209 Nm): the model predicts that the hold gives way."""
+    swapped, _ = _set(tmp_path, P.PERTURBATIONS[1])
+    ref = load_arm(ARM)
+    assert P.predicted_stiffness_n_per_mm(ref, ref, Q_STIFFNESS, 0.75, 300.0) > 250.0
+    assert P.predicted_stiffness_n_per_mm(swapped, swapped, Q_STIFFNESS, 0.75, 300.0) == 0.0
+    assert P.predicted_stiffness_n_per_mm(swapped, swapped, Q_STIFFNESS, 0.75, 200.0) > 250.0
+
+
+def test_the_torque_limited_bandwidth_falls_as_one_over_the_root_of_the_inertia(tmp_path):
+    """At 90° span the identified base is torque-limited in the model (the linear PV point is higher),
+    so a payload scales the prediction by sqrt(J/J') exactly (to the root finder's 1e-9)."""
+    servo_arm, plant_arm = _set(tmp_path, P.PERTURBATIONS[0])
+    ref = load_arm(ARM)
+    before = P.predicted_bandwidth_hz(ref, ref, Q_BANDWIDTH, 0.785)
+    after = P.predicted_bandwidth_hz(servo_arm, plant_arm, Q_BANDWIDTH, 0.785)
+    j0, j1 = (a.inertia_matrix(Q_BANDWIDTH)[0, 0] for a in (ref, plant_arm))
+    assert after == pytest.approx(before * math.sqrt(j0 / j1), rel=1e-9)
+    # a small amplitude is not torque-limited: the linear point, above the 90° one
+    assert P.predicted_bandwidth_hz(ref, ref, Q_BANDWIDTH, 0.01) > 1.2 * before
+
+
+def test_perturb_refuses_an_unknown_set(capsys):
+    assert P.main(["--arm", "mit_4dof", "--out", "/nonexistent/never"]) == 1
+    assert "unknown arm 'mit_4dof'" in capsys.readouterr().err
