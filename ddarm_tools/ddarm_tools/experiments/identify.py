@@ -276,7 +276,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="YAML to write (default: ddarm_description/config/<name>.yaml, from the source tree's root)")
     p.add_argument("--calibration-output", type=Path, default=None,
                    help="estimator calibration of the identified set, written when the ADC gain is fitted "
-                        "(default: ddarm_torque_estimator/config/calibration_<name>.yaml)")
+                        "(default: ddarm_torque_estimator/config/calibration_<name>.yaml from the source "
+                        "tree's root, else beside --output)")
     p.add_argument("--only", nargs="+", choices=names, default=None, help="fit these unknowns only (in order)")
     p.add_argument("--short", action="store_true", help="the experiments' short CI forms")
     p.add_argument("--composed", action="store_true", help="every node in one process (faster)")
@@ -293,8 +294,9 @@ def main(argv: list[str] | None = None) -> int:
     if not output.parent.is_dir():
         p.error(f"{output.parent} is not a directory: run from the source tree (then scripts/setup.sh installs "
                 f"the set) or give --output")
-    calibration_output = a.calibration_output or (Path("ddarm_torque_estimator") / "config" /
-                                                  f"calibration_{a.name}.yaml")
+    shipped = Path("ddarm_torque_estimator") / "config"
+    calibration_output = a.calibration_output or (
+        (shipped if shipped.is_dir() else output.parent) / f"calibration_{a.name}.yaml")
     try:
         result = identify(a.base, a.name, chosen, a.out, a.short, a.composed, a.tolerance_pct / 100.0, a.max_runs)
     except (FitError, ValueError, RuntimeError) as exc:
@@ -305,7 +307,6 @@ def main(argv: list[str] | None = None) -> int:
     print(f"ddarm_tools identify: wrote {output}")
     calibration = result.calibration()
     if calibration is not None:
-        calibration_output.parent.mkdir(parents=True, exist_ok=True)
         calibration_output.write_text(f"# The estimator's calibration of {a.name}: written by `calibrate` in the "
                                       f"torque_calibration run that fixed its ADC gain (ddarm_tools identify)\n"
                                       + calibration.read_text())

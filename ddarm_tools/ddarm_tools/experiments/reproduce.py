@@ -303,7 +303,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{r.role.role:12s} {r.verdict}")
     if missing:
         print(f"not measured: {', '.join(missing)}")
-    print(f"table: {args.out / 'reproduction' / 'thesis.md'}")
+    print(f"table: {table_dir / 'thesis.md'}")
     if failed:
         experiments = sorted({reason.split()[1] for reason in failed.values() if reason.startswith("experiment ")})
         print(f"ddarm_tools reproduce-thesis: {len(experiments)} experiment(s) failed: {', '.join(experiments)}",
