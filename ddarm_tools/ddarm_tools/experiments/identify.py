@@ -8,10 +8,12 @@ Each unknown is one scalar of the parameter set, fixed by one fit row of
 fitted, and the command refuses to fit one). For each, the row's experiment runs through the graph
 on a candidate set and the scalar is moved by a secant step in log-log space until the row is
 within the tolerance of the thesis's value, or the runs are spent. The unknowns are fitted one after
-another in the order of ``UNKNOWNS``: each changes its own row and no earlier one (the order is
-chosen so; docs/IDENTIFICATION.md). The result is written as a parameter set of ddarm_description
-(the base set plus ``servo_design`` / ``catalogue_overrides``) with a ``provenance`` section: which
-row fixed which value, from which runs, with what residual.
+another in the order of ``UNKNOWNS``, each on the set with every earlier value; a later value can
+move an earlier row a little (docs/IDENTIFICATION.md: the ripple moves the joints 2-3 stiffness by
+3 %), and a second pass, ``--base`` the identified set, refits from there. The result is written
+as a parameter set of ddarm_description (the base set plus ``servo_design`` /
+``catalogue_overrides``) with a ``provenance`` section: which row fixed which value, from which
+runs, with what residual.
 """
 from __future__ import annotations
 
@@ -29,7 +31,7 @@ import yaml
 
 from ddarm_description.paths import config_dir
 
-from .definition import load_experiment
+from .definition import JOINTS, load_experiment
 from .reproduce import load_seed_values, seed_file, tools_config_dir
 from .roles import ROLES_FILE, load_roles
 
@@ -120,8 +122,8 @@ def _servo_factor(joints: tuple[str, ...], name: str) -> Apply:
 
 
 def _torque_loop(data: dict[str, Any], value: float) -> None:
-    _servo_factor(("joint1", "joint2", "joint3"), "torque_loop_gain_factor")(data, value)
-    for joint in ("joint1", "joint2", "joint3"):
+    _servo_factor(JOINTS, "torque_loop_gain_factor")(data, value)
+    for joint in JOINTS:
         _set(data, ("servo_design", joint, "torque_feedforward"), False)
 
 
@@ -145,7 +147,7 @@ def _ripple(motor: str) -> Apply:
 
 UNKNOWNS: tuple[Unknown, ...] = (
     Unknown("pv_speed", "yt.step.delay.pv", "step_pv", -1.0, (0.05, 2.0),
-            _servo_factor(("joint1", "joint2", "joint3"), "pv_speed_factor"),
+            _servo_factor(JOINTS, "pv_speed_factor"),
             "servo_design.<every joint>.pv_speed_factor: the PV cascade rule on the lag τ/factor, ζ = 0.5 kept "
             "(the thesis: 'fairly slow and poor in damping'); one factor for every joint, measured on joint 2"),
     Unknown("pva_base", "yt.stiffness.base", "stiffness_base", 3.0, (0.34, 3.0),
@@ -164,8 +166,9 @@ UNKNOWNS: tuple[Unknown, ...] = (
             "catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator's ADC path gain times the factor "
             "(the servo's own current signal, the amplifier's K_i feedback, is not this path)"),
 )
-"""In fitting order: no unknown changes the row of one before it (the ADC gain, last, changes
-only what the estimator sees; the ripple's row is a ratio and does not see the ADC gain)."""
+"""In fitting order. The servo loops come first (the ripple's row depends on how joint 3 is moved);
+the ADC gain last, since it changes only what the estimator sees and its run's calibration is the
+identified set's."""
 
 
 def seed_values() -> dict[str, float]:
