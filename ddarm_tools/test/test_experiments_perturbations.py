@@ -34,8 +34,8 @@ def test_a_payload_the_servo_does_not_know_leaves_the_predicted_stiffness(tmp_pa
     servo_arm, plant_arm = _set(tmp_path, P.PERTURBATIONS[0])
     assert plant_arm.inertia_matrix(Q_STIFFNESS)[0, 0] > servo_arm.inertia_matrix(Q_STIFFNESS)[0, 0] + 1.0
     ref = load_arm(ARM)
-    assert P.predicted_stiffness_n_per_mm(servo_arm, plant_arm, Q_STIFFNESS, 0.75, 300.0) == pytest.approx(
-        P.predicted_stiffness_n_per_mm(ref, ref, Q_STIFFNESS, 0.75, 300.0), rel=1e-12)
+    assert P.predicted_stiffness_n_per_mm(servo_arm, Q_STIFFNESS, 0.75, 300.0) == pytest.approx(
+        P.predicted_stiffness_n_per_mm(ref, Q_STIFFNESS, 0.75, 300.0), rel=1e-12)
 
 
 def test_a_load_beyond_the_drive_gives_no_stiffness(tmp_path):
@@ -43,9 +43,9 @@ def test_a_load_beyond_the_drive_gives_no_stiffness(tmp_path):
     swapped base does not (about 209 Nm): the model predicts that the hold gives way."""
     swapped, _ = _set(tmp_path, P.PERTURBATIONS[1])
     ref = load_arm(ARM)
-    assert P.predicted_stiffness_n_per_mm(ref, ref, Q_STIFFNESS, 0.75, 300.0) > 250.0
-    assert P.predicted_stiffness_n_per_mm(swapped, swapped, Q_STIFFNESS, 0.75, 300.0) == 0.0
-    assert P.predicted_stiffness_n_per_mm(swapped, swapped, Q_STIFFNESS, 0.75, 200.0) > 250.0
+    assert P.predicted_stiffness_n_per_mm(ref, Q_STIFFNESS, 0.75, 300.0) > 250.0
+    assert P.predicted_stiffness_n_per_mm(swapped, Q_STIFFNESS, 0.75, 300.0) == 0.0
+    assert P.predicted_stiffness_n_per_mm(swapped, Q_STIFFNESS, 0.75, 200.0) > 250.0
 
 
 def test_the_torque_limited_bandwidth_falls_as_one_over_the_root_of_the_inertia(tmp_path):

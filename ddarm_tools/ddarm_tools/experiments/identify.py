@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import functools
 import math
 import sys
 from collections.abc import Callable
@@ -127,7 +128,9 @@ def _torque_loop(data: dict[str, Any], value: float) -> None:
         _set(data, ("servo_design", joint, "torque_feedforward"), False)
 
 
+@functools.cache
 def _motors_yaml() -> dict[str, Any]:
+    """The catalogue as written (read once): the fitted factors scale its values."""
     return yaml.safe_load((config_dir() / "motors.yaml").read_text())
 
 
@@ -184,7 +187,7 @@ def candidate_set(base: dict[str, Any], values: dict[str, float], name: str) -> 
     return data
 
 
-def _write_set(data: dict[str, Any], path: Path, header: str = "") -> Path:
+def write_set(data: dict[str, Any], path: Path, header: str = "") -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(header + yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=110,
                                             default_flow_style=None))
@@ -210,14 +213,15 @@ def identify(base_name: str, name: str, unknowns: list[Unknown], out_root: Path,
     chosen_runs: dict[str, Path] = {}
     for u in unknowns:
         experiment = load_experiment(u.experiment)
-        runs: list[str] = []
+        runs: dict[float, Path] = {}
+        """The run directory of each value tried."""
 
         def measure(value: float, u: Unknown = u, experiment=experiment, runs=runs) -> float:
             trial = candidate_set(base, {**values, u.name: value}, name)
-            path = _write_set(trial, out_root / "sets" / f"{u.name}-{len(runs)}.yaml")
+            path = write_set(trial, out_root / "sets" / f"{u.name}-{len(runs)}.yaml")
             run = run_experiment(replace(experiment, sim={**experiment.sim, "arm": str(path)}), out_root,
                                  short=short, composed=composed)
-            runs.append(str(run.run_dir))
+            runs[value] = run.run_dir
             log(f"identify: {u.name} = {value:.5g}: {u.row} = {run.rows[u.row]:.5g} "
                 f"(thesis {seeds[u.row]:g}) [{run.run_dir.name}]")
             return run.rows[u.row]
@@ -227,7 +231,7 @@ def identify(base_name: str, name: str, unknowns: list[Unknown], out_root: Path,
         start = record["value"] if record.get("converged") else 1.0
         result = fit_scalar(measure, seeds[u.row], start, u.exponent, u.bounds, tolerance, max_runs)
         values[u.name] = result.value
-        chosen_runs[u.name] = Path(runs[[v for v, _ in result.history].index(result.value)])
+        chosen_runs[u.name] = runs[result.value]
         provenance[u.name] = {
             "sets": u.describes, "row": u.row, "experiment": u.experiment + (" (short form)" if short else ""),
             "thesis": seeds[u.row], "measured": round(result.measured, 6), "value": round(result.value, 6),
@@ -306,7 +310,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"ddarm_tools identify: error: {exc}", file=sys.stderr)
         return 1
     data = result.data
-    _write_set(data, output, HEADER)
+    write_set(data, output, HEADER)
     print(f"ddarm_tools identify: wrote {output}")
     calibration = result.calibration()
     if calibration is not None:

@@ -62,20 +62,19 @@ def _servo(arm, joint: str):
     return JointServo(ServoParameters(arm=str(arm.params.source), joint=joint), arm)
 
 
-def _torque_max_nm(servo, plant_arm) -> float:
-    """Joint 1's drive at its current clamp, at rest: k_t g I_clamp (docs/DRIVE_MODEL.md)."""
-    from ddarm_control.design import CurrentLoop
-    loop = CurrentLoop.from_drive(plant_arm.catalogue.drive(plant_arm.params.joints[0].motor))
-    return loop.kt_nm_per_a * loop.dc_gain * servo.current_limit_a
+def _torque_max_nm(servo) -> float:
+    """The servo's drive at its current clamp, at rest: k_t g I_clamp (docs/DRIVE_MODEL.md). The
+    servo's arm has the plant's motors (a payload is the only difference the servo does not know)."""
+    return servo.loop.kt_nm_per_a * servo.loop.dc_gain * servo.current_limit_a
 
 
-def predicted_stiffness_n_per_mm(servo_arm, plant_arm, q: np.ndarray, reach_m: float, force_n: float) -> float:
+def predicted_stiffness_n_per_mm(servo_arm, q: np.ndarray, reach_m: float, force_n: float) -> float:
     """K_p / r² of joint 1's hold (PVA) law at ``q``, on the arm the servo designs on; 0 when the
     load's torque F r exceeds what joint 1's drive gives (the hold saturates and gives way)."""
     from ddarm_control.params import Mode
     servo = _servo(servo_arm, "joint1")
     servo.set_configuration(q)
-    if force_n * reach_m > _torque_max_nm(servo, plant_arm):
+    if force_n * reach_m > _torque_max_nm(servo):
         return 0.0
     return servo.torque_gains_nm(Mode.POSITION_ACCEL)[0] / reach_m ** 2 / 1000.0
 
@@ -85,15 +84,17 @@ def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: f
     frequency sqrt(τ_max / (J A)) (module docstring)."""
     import scipy.optimize
 
+    from ddarm_control.design import NormalisedGains, closed_loop_polynomial
     from ddarm_control.params import Mode
     servo = _servo(servo_arm, "joint1")
     servo.set_configuration(q)
     kp, kv, _ = servo.torque_gains_nm(Mode.POSITION)
     j = float(plant_arm.inertia_matrix(q)[0, 0])
-    tau = servo.tau_s
-    gain = lambda w: abs(kp / (tau * j * (1j * w) ** 3 + j * (1j * w) ** 2 + kv * 1j * w + kp))  # noqa: E731
+    # the servo's gains (for the inertia it knows) on the true inertia j
+    poly = closed_loop_polynomial(NormalisedGains(kp / j, kv / j, 0.0), servo.tau_s)
+    gain = lambda w: abs(poly[3] / np.polyval(poly, 1j * w))  # noqa: E731
     linear = scipy.optimize.brentq(lambda w: gain(w) - 1.0 / math.sqrt(2.0), 1e-3, 1e5) / (2.0 * math.pi)
-    limited = math.sqrt(_torque_max_nm(servo, plant_arm) / (j * amplitude_rad)) / (2.0 * math.pi)
+    limited = math.sqrt(_torque_max_nm(servo) / (j * amplitude_rad)) / (2.0 * math.pi)
     return min(linear, limited)
 
 
@@ -114,33 +115,33 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
     from ddarm_description.params import resolve_arm_path
 
     from .definition import load_experiment
+    from .identify import write_set
     from .runner import run_experiment
     base = yaml.safe_load(resolve_arm_path(arm).read_text())
     sets_dir = out_root / "sets"
-    sets_dir.mkdir(parents=True, exist_ok=True)
     reference = load_arm(arm)
+    experiments = {name: load_experiment(name) for name in EXPERIMENTS}
     measured_base: dict[str, float] = {}
     results = []
     for name, row in EXPERIMENTS.items():
-        experiment = load_experiment(name)
+        experiment = experiments[name]
         exp = replace(experiment, sim={**experiment.sim, "arm": arm})
         measured_base[name] = run_experiment(exp, out_root, short=short, composed=composed).rows[row]
         log(f"perturb: {name} on {arm}: {row} = {measured_base[name]:.4g}")
     for p in PERTURBATIONS:
-        path = sets_dir / f"{p.name}.yaml"
-        path.write_text(yaml.safe_dump(perturbed_set(base, p), sort_keys=False, allow_unicode=True))
+        path = write_set(perturbed_set(base, p), sets_dir / f"{p.name}.yaml")
         servo_arm = load_arm(path)                               # what the servos design on
         plant_arm = load_arm(path, payload_kg=p.payload_kg)      # what the simulator moves
         for name, row in EXPERIMENTS.items():
-            experiment = load_experiment(name)
+            experiment = experiments[name]
             sim = {**experiment.sim, "arm": str(path), "payload_kg": p.payload_kg}
             result = run_experiment(replace(experiment, sim=sim), out_root, short=short, composed=composed)
             q = np.radians(experiment.sim["initial_positions_deg"])
             if name == "stiffness_base":
                 reach = float(np.hypot(*reference.tip_position(q)[:2]))
                 force = float(np.linalg.norm(experiment.sim["tip_force_n"]))
-                before = predicted_stiffness_n_per_mm(reference, reference, q, reach, force)
-                after = predicted_stiffness_n_per_mm(servo_arm, plant_arm, q, reach, force)
+                before = predicted_stiffness_n_per_mm(reference, q, reach, force)
+                after = predicted_stiffness_n_per_mm(servo_arm, q, reach, force)
             else:
                 amplitude = float(experiment.commander["amplitude"][0])
                 before = predicted_bandwidth_hz(reference, reference, q, amplitude)

@@ -172,11 +172,10 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
                  f"| quantity | unit | seed | {IDEAL_ARM} | error | identified | error | role |",
                  "|---|---|---|---|---|---|---|---|"]
         for r in beside:
-            i = ideal[r.seed.id]
-            ideal_error = (f"{i - r.seed.seed_value:+.1f} dB" if r.seed.unit == "dB"
-                           else f"{100.0 * (i / r.seed.seed_value - 1.0):+.1f} %")
-            text.append(f"| {r.seed.quantity} | {r.seed.unit} | {r.seed.seed_value:g} | {format_value(i)} | "
-                        f"{ideal_error} | {format_value(r.ours)} | {r.error_text} | {r.role.role} |")
+            on_ideal = replace(r, comparison=replace(r.comparison, ours=ideal[r.seed.id]))
+            text.append(f"| {r.seed.quantity} | {r.seed.unit} | {r.seed.seed_value:g} | "
+                        f"{format_value(on_ideal.ours)} | {on_ideal.error_text} | {format_value(r.ours)} | "
+                        f"{r.error_text} | {r.role.role} |")
     text += [""] + consistency_checks(thesis)
     variants = [r for r in rows if r.seed.id + VARIANT_SUFFIX in ours]
     if variants:
