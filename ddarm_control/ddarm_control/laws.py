@@ -144,6 +144,7 @@ class JointServo:
         pva = pva_gains(self.tau_s, params.pva_pole_ratio * fitted.pva_pole_ratio_factor)
         self.torque_loop_gain = params.torque_loop_gain * fitted.torque_loop_gain_factor
         self.torque_feedforward = fitted.torque_feedforward
+        self.torque_integral_time_s = torque_integral_time_s(self.tau_s) * fitted.torque_integral_time_factor
         self.gains = {
             Mode.POSITION: NormalisedGains(pv.kp_per_s2 * params.kp_scale, pv.kv_per_s * params.kv_scale, 0.0),
             Mode.POSITION_ACCEL: NormalisedGains(pva.kp_per_s2 * params.kp_scale,
@@ -377,9 +378,8 @@ class JointServo:
         elif mode is Mode.TORQUE:
             demand = self._reference.feedforward_nm
             error = demand - torque_est
-            ti = torque_integral_time_s(self.tau_s)
             torque = ((demand if self.torque_feedforward else 0.0)
-                      + self.torque_loop_gain * (error + self._torque_integral_nm_s / ti))
+                      + self.torque_loop_gain * (error + self._torque_integral_nm_s / self.torque_integral_time_s))
             raw_a = torque * self.loop.amps_per_nm
         else:
             if mode is Mode.HOLD:

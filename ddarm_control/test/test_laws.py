@@ -365,3 +365,37 @@ def test_torque_loop_without_feedforward_acts_through_its_pi_alone(tmp_path):
     assert answers["pi"][0] == pytest.approx(0.5 * 10.0, rel=0.02)
     assert answers["pi"][1][-1] == pytest.approx(10.0, rel=5e-3)
     assert answers["pi"][1][5] < 0.9 * answers["rule"][1][5]       # slower: the point of the law
+
+
+def test_the_integral_time_factor_sets_the_torque_pis_integral_time(tmp_path):
+    """Without feedforward the PI's answer at tick k is K (e_k + Σ_{i<k} e_i T / T_i): with the
+    factor 0.4 the integral part of the second answer is 1/0.4 times the rule's (to 1e-9: the same
+    arithmetic), the first answer (K e, no integral yet) is unchanged, and the step's 50 % delay is
+    shorter (the faster integral is the point of the factor)."""
+    answers = {}
+    for factor in (1.0, 0.4):
+        arm = load_arm(_fitted_arm(tmp_path, torque_feedforward=False, torque_integral_time_factor=factor))
+        s = JointServo(ServoParameters(arm=str(arm.params.source), joint="joint2", mode="torque"), arm)
+        assert s.torque_integral_time_s == pytest.approx(factor * s.tau_s, rel=1e-12)
+        plant = SingleJointPlant(s.drive, s.inertia_kg_m2, angle_rad=1.5, sensors=TACH_ONLY,
+                                 load_torque=lambda _th: 0.0)
+        outputs, estimates = [], []
+        for k in range(300):
+            pos, vel, cur, torque = plant.measure()
+            outputs.append(s.step(k * 1e-3, pos, vel, cur, torque, 1.5, 0.0, 10.0).current_command_a
+                           / s.loop.amps_per_nm)
+            estimates.append(torque)
+            plant.advance(outputs[-1] * s.loop.amps_per_nm, 1e-3)
+        k_gain = s.torque_loop_gain
+        integral_2nd = outputs[1] - k_gain * (10.0 - estimates[1])
+        answers[factor] = (outputs[0], integral_2nd, int(np.argmax(np.array(estimates) >= 5.0)))
+    assert answers[0.4][0] == pytest.approx(answers[1.0][0], rel=1e-12)
+    assert answers[0.4][1] == pytest.approx(answers[1.0][1] / 0.4, rel=1e-9)
+    assert answers[0.4][2] < answers[1.0][2]
+
+
+@pytest.mark.parametrize("bad", ["fast", float("nan"), float("inf"), 0.0, 1000.0])
+def test_a_bad_integral_time_factor_is_refused_naming_its_key(tmp_path, bad):
+    from ddarm_description.params import ParameterError
+    with pytest.raises(ParameterError, match="torque_integral_time_factor"):
+        load_arm(_fitted_arm(tmp_path, torque_integral_time_factor=bad))

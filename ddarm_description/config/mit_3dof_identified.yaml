@@ -56,9 +56,12 @@ links:
     lateral_m: -0.03125
     inertia_kg_m2: [0.03, 0.65, 0.63]
 servo_design:
-  joint1: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.622481, torque_feedforward: false}
-  joint2: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.622481, torque_feedforward: false}
-  joint3: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.622481, torque_feedforward: false}
+  joint1: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
+    torque_integral_time_factor: 0.349824}
+  joint2: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
+    torque_integral_time_factor: 0.349824}
+  joint3: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
+    torque_integral_time_factor: 0.349824}
 catalogue_overrides:
   motors:
     bl25:
@@ -68,7 +71,7 @@ catalogue_overrides:
   sensors: {isolation_gain_v_per_v: 113.69763}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-18T11:03:49Z'
+  fitted_at: '2026-12-18T13:20:07Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   roles: ddarm_tools/config/thesis_roles.yaml
@@ -120,14 +123,14 @@ provenance:
       row: yt.torque.delay
       experiment: torque_step
       thesis: 6.0
-      measured: 5.994465
-      value: 0.622481
-      residual_pct: -0.092
+      measured: 5.944327
+      value: 0.280426
+      residual_pct: -0.928
       converged: true
       runs:
-      - {value: 1.0, measured: 3.627165}
-      - {value: 0.604527, measured: 6.189366}
-      - {value: 0.622481, measured: 5.994465}
+      - {value: 0.29466, measured: 6.017414}
+      - {value: 0.280426, measured: 5.944327}
+      fitted_with: [torque_integral]
     ripple:
       sets: 'catalogue_overrides.motors.bl25.torque_ripple: every Kt(θ) harmonic''s amplitude times the factor'
       row: yt.ripple.raw
@@ -153,3 +156,17 @@ provenance:
       converged: true
       runs:
       - {value: 3.789921, measured: 0.223033}
+    torque_integral:
+      sets: 'servo_design.<every joint>.torque_integral_time_factor: the torque PI''s integral time, τ x factor
+        (the rule: on the lag τ); with the gain it fixes delay and bandwidth together'
+      row: yt.torque.bandwidth
+      experiment: torque_bandwidth
+      thesis: 30.0
+      measured: 29.850359
+      value: 0.349824
+      residual_pct: -0.499
+      converged: true
+      runs:
+      - {value: 0.377022, measured: 28.599121}
+      - {value: 0.349824, measured: 29.850359}
+      fitted_with: [torque_gain]

@@ -80,6 +80,9 @@ class ServoDesign:
     """PVA law: the triple pole at factor × pva_pole_ratio / τ."""
     torque_loop_gain_factor: float = 1.0
     """Torque law: the PI gain times factor (the loop's crossover moves with it)."""
+    torque_integral_time_factor: float = 1.0
+    """Torque law: the PI's integral time, τ × factor (the rule puts the PI zero on the lag τ; below 1
+    the integral acts faster than the lag, which moves the bandwidth against the delay)."""
     torque_feedforward: bool = True
     """Torque law: the demand is fed forward (the rule: the step is the current loop's) or not (the
     loop acts through its PI alone, the shape the thesis's §7.5.2 figures admit)."""

@@ -149,17 +149,20 @@ yt.t72.m1base.95.5hz: >-
   -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
   show what an imbalance gives.
 yt.torque.delay: >-
-  Fitted: the servo's torque PI on the estimate without the demand fed forward, gain 0.311 (0.622 of
-  the rule's 0.5), integral time the design lag. With the demand fed forward (the rule) the step
-  follows the current loop whatever the gain: 1.15 ms at the rule's gain, 1.64 ms at 1/100 of it.
+  Fitted with the bandwidth row (one coupled fit, docs/IDENTIFICATION.md): the servo's torque PI on
+  the estimate without the demand fed forward, gain 0.140 (0.280 of the rule's 0.5) and integral
+  time 0.350 of the design lag. With the demand fed forward (the rule) the step follows the current
+  loop whatever the gain: 1.15 ms at the rule's gain, 1.64 ms at 1/100 of it.
 yt.torque.settling: >-
-  Validation: a PI without feedforward settles as one time constant (34.5 ms to 2 %); the thesis's
-  60 ms with its 6 ms delay and 30 Hz needs a loop with a slow tail and a dead time (the report's
-  check of the three figures), which the servo's law does not have.
+  Validation of the coupled fit: the PI that meets 6 ms and 30 Hz settles in 18.4 ms (its integral
+  acts within a few lags, no slow tail). The thesis's 60 ms with its 6 ms delay and 30 Hz needs a
+  loop with a slow tail and a dead time of about 2.5 ms (the report's check of the three figures);
+  the report's scan of this PI law finds none that meets the delay and the bandwidth and settles
+  in more than 32 ms, so the row is the check of what the law lacks (docs/IDENTIFICATION.md).
 yt.torque.bandwidth: >-
-  Declared fit, not fitted: the fitted PI's loop reaches 18.1 Hz. Its lag is fixed by the delay fit;
-  meeting 30 Hz as well needs a second parameter of the law (the tail of the report's check) and a
-  two-row fit, which identify does not do (docs/IDENTIFICATION.md).
+  Fitted with the delay row: the torque PI's integral time (0.350 of the design lag) and its gain
+  fix delay and bandwidth together; with the integral time of the rule the gain that gives 6 ms
+  reaches only 18.7 Hz.
 yt.ol.slow: >-
   Inferred, not measured at no load: the simulated motor cannot leave the arm, so the base joint's
   drive is identified with the arm on its shaft (fitted 0.160 Hz and 74.5 Hz; the catalogue model

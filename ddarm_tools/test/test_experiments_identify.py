@@ -26,6 +26,34 @@ def test_a_value_pinned_at_its_bound_ends_unconverged_with_the_best_run():
     assert len(r.history) == 2                        # the second run hit the bound; no third
 
 
+@pytest.mark.parametrize("true_j", [((-1.0, 0.7), (1.0, -1.3)), ((-0.6, 1.1), (1.4, -0.8)),
+                                    ((-1.5, 0.2), (0.5, -2.0))])
+def test_the_coupled_fit_finds_two_values_that_move_both_rows(true_j):
+    """Two rows, each a power law of both values with exponents the fit does not know (it starts from
+    the torque loop's declared Jacobian): both rows within 1 % in at most six runs from a start 2-3×
+    off the answer. A one-at-a-time secant needs many passes here: each value undoes the other's row."""
+    answer = (0.3, 0.6)
+    targets = (6.0, 30.0)
+
+    def measure(v):
+        return [t * (v[0] / answer[0]) ** j[0] * (v[1] / answer[1]) ** j[1] for t, j in zip(targets, true_j)]
+    results = idf.fit_vector(measure, list(targets), [1.0, 1.0], [[-1.0, 0.7], [1.0, -1.3]],
+                             [(0.01, 5.0), (0.05, 20.0)], tolerance=0.01, max_runs=6)
+    assert all(r.converged and abs(r.residual_pct) <= 1.0 for r in results), results
+    assert [r.value for r in results] == pytest.approx(answer, rel=0.03)
+    assert len(results[0].history) == len(results[1].history) <= 6
+
+
+def test_the_coupled_fit_refuses_a_singular_jacobian_and_mismatched_sizes():
+    with pytest.raises(idf.FitError, match="singular"):
+        idf.fit_vector(lambda v: v, [1.0, 1.0], [1.0, 1.0], [[1.0, 2.0], [2.0, 4.0]], [(0.1, 2.0)] * 2)
+    with pytest.raises(idf.FitError, match="2 rows need"):
+        idf.fit_vector(lambda v: v, [1.0, 1.0], [1.0], [[1.0, 0.0], [0.0, 1.0]], [(0.1, 2.0)] * 2)
+    with pytest.raises(idf.FitError, match="positive finite"):
+        idf.fit_vector(lambda v: [float("nan"), 1.0], [1.0, 1.0], [1.0, 1.0], [[1.0, 0.0], [0.0, 1.0]],
+                       [(0.1, 2.0)] * 2)
+
+
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), 0.0, -3.0])
 def test_a_run_that_measures_no_positive_finite_row_stops_the_fit(bad):
     with pytest.raises(idf.FitError, match="positive finite"):
@@ -41,13 +69,14 @@ def test_bad_targets_and_starts_are_refused(target, start, bounds):
 
 def test_every_unknown_writes_a_set_that_loads_and_changes_what_it_says(tmp_path):
     base = yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
-    data = idf.candidate_set(base, {u.name: 0.5 for u in idf.UNKNOWNS}, "trial")
+    data = idf.candidate_set(base, {u.name: 0.5 for u in idf.scalar_unknowns()}, "trial")
     path = tmp_path / "trial.yaml"
     path.write_text(yaml.safe_dump(data))
     arm, ideal = load_arm(path), load_arm("mit_3dof")
     for joint in arm.joint_names:
         d = arm.params.servo_design_of(joint)
         assert d.pv_speed_factor == 0.5 and d.pva_pole_ratio_factor == 0.5 and d.torque_loop_gain_factor == 0.5
+        assert d.torque_integral_time_factor == 0.5 and not d.torque_feedforward
     assert arm.catalogue.sensors.isolation_gain_v_per_v == 0.5 * ideal.catalogue.sensors.isolation_gain_v_per_v
     for h, h0 in zip(arm.catalogue.motor("bl25").torque_ripple, ideal.catalogue.motor("bl25").torque_ripple):
         assert h.amplitude == pytest.approx(0.5 * h0.amplitude) and h.phase_rad == h0.phase_rad
@@ -90,3 +119,35 @@ def test_identify_fits_the_pv_loop_to_the_thesis_delay_through_the_graph(tmp_pat
     assert v0 == 1.0 and v1 < 1.0 and abs(m1 - 82.0) < abs(m0 - 82.0), record
     assert record["row"] == "yt.step.delay.pv" and record["thesis"] == 82.0
     assert {arm.params.servo_design_of(j).pv_speed_factor for j in arm.joint_names} == {record["value"]}
+
+
+def test_candidates_estimate_with_the_base_sets_calibration_and_the_coupled_fit_records_both(tmp_path, monkeypatch):
+    """A candidate set is a file, for which the runner finds no shipped calibration: refitting the
+    identified set, the torque experiments' estimator must still use that set's calibration (the
+    one the table's runs use), not the ideal arm's default. A fake runner records what it was given
+    and answers with power laws of the two torque-loop factors."""
+    from types import SimpleNamespace
+
+    from ddarm_tools.experiments import runner
+    given = []
+
+    def fake_run(experiment, out_root, short, composed):
+        given.append(experiment)
+        d = yaml.safe_load(open(experiment.sim["arm"]))["servo_design"]["joint2"]
+        k, ti = d["torque_loop_gain_factor"], d.get("torque_integral_time_factor", 1.0)
+        rows = {"yt.torque.delay": 6.0 * (k / 0.3) ** -1.0 * (ti / 0.4) ** 0.7,
+                "yt.torque.bandwidth": 30.0 * (k / 0.3) ** 1.0 * (ti / 0.4) ** -1.3}
+        run_dir = tmp_path / f"run{len(given)}"
+        run_dir.mkdir()
+        return SimpleNamespace(rows=rows, run_dir=run_dir)
+    monkeypatch.setattr(runner, "run_experiment", fake_run)
+    (loop,) = [f for f in idf.UNKNOWNS if f.name == "torque_loop"]
+    result = idf.identify(str(config_dir() / "mit_3dof_identified.yaml"), "mit_3dof_identified", [loop], tmp_path,
+                          True, False, 0.01, 6, log=lambda _line: None)
+    assert given and all(e.estimator["calibration_file"] == "calibration_mit_3dof_identified.yaml" for e in given)
+    record = result.data["provenance"]["unknowns"]
+    assert record["torque_gain"]["value"] == pytest.approx(0.3, rel=0.02)
+    assert record["torque_integral"]["value"] == pytest.approx(0.4, rel=0.02)
+    assert record["torque_gain"]["fitted_with"] == ["torque_integral"] and record["torque_gain"]["converged"]
+    # the records of the unknowns not refitted are kept
+    assert record["pv_speed"]["row"] == "yt.step.delay.pv"

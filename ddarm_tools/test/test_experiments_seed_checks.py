@@ -43,6 +43,7 @@ def test_the_report_carries_the_checks(tmp_path):
     build_table({"yt.km": 2.3}, {}, tmp_path)
     text = (tmp_path / "thesis.md").read_text()
     assert "3.18× as much" in text and "| -140° | +18.9 | -4.0 | -1.0 | +20.0 |" in text
+    assert "give the delay and the bandwidth within ±10 %; the longest settling among them is" in text
 
 
 def test_second_order_steps_match_scipy_and_the_torque_loop_fit_meets_the_three_figures():
@@ -59,7 +60,7 @@ def test_second_order_steps_match_scipy_and_the_torque_loop_fit_meets_the_three_
                      final_fraction=0.02)
     assert loop.delay_time_s == pytest.approx(m.delay_time_s, rel=1e-3)
     assert loop.settling_time_s == pytest.approx(m.settling_time_s, rel=1e-3)
-    check = seed_checks.torque_loop(0.006, 0.060, 30.0)
+    check = seed_checks.torque_loop(0.006, 0.060, 30.0, 2.22e-3, 1e-3)
     tl = check.tailed
     assert tl.exact and 0.0 < tl.dead_time_s <= 0.005
     fast, tail, slow = tl.fast_time_constant_s, tl.tail_fraction, tl.slow_time_constant_s
@@ -76,3 +77,44 @@ def test_second_order_steps_match_scipy_and_the_torque_loop_fit_meets_the_three_
     # and no second-order loop of that bandwidth has both times within 10 %
     assert not any(abs(lp.delay_time_s - 0.006) < 6e-4 and abs(lp.settling_time_s - 0.060) < 6e-3
                    for lp in check.loops)
+
+
+def test_the_pi_loop_scan_simulates_the_discrete_loop_that_scipy_gives():
+    """The scan's vectorised loop against scipy's dstep and dfreqresp of the same closed loop,
+    C P / (1 + C P z^-d) with P = (1 - a)/(z - a), C = K (1 + T / (T_i (z - 1))): delay within
+    1e-6 s (both interpolate the same samples), settling on the same tick, bandwidth within one
+    step of the scan's 600-point frequency grid (1.2 %)."""
+    from scipy import signal
+    lag, period = 2.22e-3, 1e-3
+    a = math.exp(-period / lag)
+    for gain, integral_s, extra in ((0.311, 2.7e-3, 0), (0.15, 1.2e-3, 0), (0.2, 3.0e-3, 2)):
+        delay, settling, bandwidth = seed_checks._pi_loop_metrics(np.array([gain]), np.array([integral_s]), lag,
+                                                                  period, extra)
+        # open loop L = C P as polynomials in z; the measurement delay z^-d in the feedback path only
+        c_num, c_den = gain * np.array([integral_s, period - integral_s]) / integral_s, np.array([1.0, -1.0])
+        p_num, p_den = np.array([1.0 - a]), np.array([1.0, -a])
+        num = np.polymul(c_num, p_num)
+        den_open = np.polymul(c_den, p_den)
+        shift = np.zeros(extra + 1)
+        shift[0] = 1.0
+        closed_num = np.polymul(num, shift)
+        closed_den = np.polyadd(np.polymul(den_open, shift), num)
+        _, (y,) = signal.dstep(signal.dlti(closed_num, closed_den, dt=period), n=600)
+        y = y[:, 0]
+        i = int(np.argmax(y >= 0.5))
+        expected_delay = (i - 1 + (0.5 - y[i - 1]) / (y[i] - y[i - 1])) * period
+        outside = np.where(np.abs(y - 1.0) > 0.02)[0]
+        assert delay[0] == pytest.approx(expected_delay, abs=1e-6)
+        assert settling[0] == pytest.approx((outside[-1] + 1) * period, abs=1e-9)
+        w = np.linspace(1.0, math.pi / period, 200001)
+        _, h = signal.dfreqresp(signal.dlti(closed_num, closed_den, dt=period), w=w * period)
+        assert bandwidth[0] == pytest.approx(w[np.argmax(np.abs(h) < 10 ** (-3 / 20))] / (2 * math.pi), rel=0.012)
+
+
+def test_the_pi_loop_scan_finds_the_loops_that_meet_delay_and_bandwidth_and_none_that_settles_in_60_ms():
+    check = seed_checks.pi_loop_scan(0.006, 30.0, 2.22e-3, 1e-3)
+    assert check.matching > 0 and check.at is not None
+    assert check.longest_settling_s < 0.045                  # the thesis's 60 ms is out of this law's reach
+    # a target the law meets with a slow settling: the scan reports it
+    easy = seed_checks.pi_loop_scan(0.0088, 18.0, 2.22e-3, 1e-3)
+    assert easy.matching > check.matching // 2 and easy.longest_settling_s > check.longest_settling_s

@@ -7,10 +7,13 @@ Each unknown is one scalar of the parameter set, fixed by one fit row of
 ``config/thesis_roles.yaml`` (declared before any fit ran; a row declared ``validation`` is never
 fitted, and the command refuses to fit one). For each, the row's experiment runs through the graph
 on a candidate set and the scalar is moved by a secant step in log-log space until the row is
-within the tolerance of the thesis's value, or the runs are spent. The unknowns are fitted one after
-another in the order of ``UNKNOWNS``, each on the set with every earlier value; a later value can
-move an earlier row a little (docs/IDENTIFICATION.md: the ripple moves the joints 2-3 stiffness by
-3 %), and a second pass, ``--base`` the identified set, refits from there. The result is written
+within the tolerance of the thesis's value, or the runs are spent. Values that move each other's
+rows strongly are a ``Coupled`` group, fitted at once by a Newton step in log-log space on as many
+rows (the torque PI's gain and integral time on the torque step's delay and the torque loop's
+bandwidth). The unknowns are fitted one after another in the order of ``UNKNOWNS``, each on the set
+with every earlier value; a later value can move an earlier row a little (docs/IDENTIFICATION.md:
+the ripple moves the joints 2-3 stiffness by 3 %), and a second pass, ``--base`` the identified
+set, refits from there. The result is written
 as a parameter set of ddarm_description (the base set plus ``servo_design`` /
 ``catalogue_overrides``) with a ``provenance`` section: which row fixed which value, from which
 runs, with what residual.
@@ -51,6 +54,18 @@ class Unknown:
     bounds: tuple[float, float]
     apply: Apply
     describes: str
+
+
+@dataclass(frozen=True)
+class Coupled:
+    """Values fitted together to as many rows (``fit_vector``): each value moves every row."""
+    name: str
+    parts: tuple[Unknown, ...]
+    jacobian: tuple[tuple[float, ...], ...]
+    """d log(row i) / d log(value j) expected at the start (the design model's)."""
+
+
+Fit = Unknown | Coupled
 
 
 @dataclass
@@ -108,6 +123,60 @@ def fit_scalar(measure: Callable[[float], float], target: float, start: float, e
     return FitResult(best[0], best[1], target, False, history)
 
 
+def fit_vector(measure: Callable[[list[float]], list[float]], targets: list[float], start: list[float],
+               jacobian: list[list[float]], bounds: list[tuple[float, float]], tolerance: float = 0.02,
+               max_runs: int = 6) -> list[FitResult]:
+    """Find values with every ``measure(values)[i]`` within ``tolerance`` of ``targets[i]``: as
+    many values as rows, coupled (each moves every row).
+
+    Newton in log-log space: ``jacobian[i][j]`` is the expected d log(row i) / d log(value j) (the
+    design model's), corrected after each run by Broyden's update from the step just taken; a step
+    moves no value by more than a factor of 3, and a Jacobian gone singular goes back to the
+    declared one. Returns one FitResult per value, with the same history (the run with all rows
+    closest to their targets is chosen if none is within the tolerance)."""
+    import numpy as np
+    n = len(targets)
+    if not (len(start) == len(bounds) == len(jacobian) == n and all(len(row) == n for row in jacobian)):
+        raise FitError(f"{n} rows need {n} start values, bounds and a {n}x{n} Jacobian")
+    for target, value, (lo, hi) in zip(targets, start, bounds):
+        if not (target > 0.0 and math.isfinite(target)):
+            raise FitError(f"target must be a positive finite number, got {target}")
+        if not (0.0 < lo <= value <= hi):
+            raise FitError(f"start {value} must lie within the bounds {(lo, hi)} (> 0)")
+    declared = np.array(jacobian, dtype=float)
+    if abs(np.linalg.det(declared)) < 1e-9:
+        raise FitError("the declared Jacobian is singular: the rows cannot fix these values together")
+    log_lo, log_hi = np.log([b[0] for b in bounds]), np.log([b[1] for b in bounds])
+    log_targets = np.log(targets)
+    x = np.log(start)
+    j = declared.copy()
+    history: list[tuple[np.ndarray, np.ndarray]] = []
+    for _ in range(max_runs):
+        measured = np.array([float(m) for m in measure([float(v) for v in np.exp(x)])])
+        if not np.all((measured > 0.0) & np.isfinite(measured)):
+            raise FitError(f"the rows measured {measured.tolist()} at {np.exp(x).tolist()}: a fit needs positive "
+                           f"finite values")
+        r = np.log(measured) - log_targets
+        if history:
+            dx, dr = x - history[-1][0], r - (np.log(history[-1][1]) - log_targets)
+            if dx @ dx > 0.0:
+                j = j + np.outer(dr - j @ dx, dx) / (dx @ dx)
+            if abs(np.linalg.det(j)) < 1e-6:
+                j = declared.copy()
+        history.append((x.copy(), measured))
+        if np.all(np.abs(measured / np.exp(log_targets) - 1.0) <= tolerance):
+            break
+        step = np.clip(-np.linalg.solve(j, r), -math.log(3.0), math.log(3.0))
+        new = np.clip(x + step, log_lo, log_hi)
+        if np.allclose(new, x):
+            break                                   # pinned at the bounds
+        x = new
+    best_x, best_m = min(history, key=lambda h: float(np.max(np.abs(np.log(h[1]) - log_targets))))
+    converged = bool(np.all(np.abs(best_m / np.exp(log_targets) - 1.0) <= tolerance))
+    return [FitResult(float(np.exp(best_x[i])), float(best_m[i]), float(targets[i]), converged,
+                      [(float(np.exp(hx[i])), float(hm[i])) for hx, hm in history]) for i in range(n)]
+
+
 # ---------------------------------------------------------------- the unknowns
 def _set(data: dict[str, Any], path: tuple[str, ...], value: Any) -> None:
     for key in path[:-1]:
@@ -148,7 +217,7 @@ def _ripple(motor: str) -> Apply:
     return apply
 
 
-UNKNOWNS: tuple[Unknown, ...] = (
+UNKNOWNS: tuple[Fit, ...] = (
     Unknown("pv_speed", "yt.step.delay.pv", "step_pv", -1.0, (0.05, 2.0),
             _servo_factor(JOINTS, "pv_speed_factor"),
             "servo_design.<every joint>.pv_speed_factor: the PV cascade rule on the lag τ/factor, ζ = 0.5 kept "
@@ -159,19 +228,35 @@ UNKNOWNS: tuple[Unknown, ...] = (
     Unknown("pva_arm", "yt.stiffness.other", "stiffness_arm", 3.0, (0.34, 3.0),
             _servo_factor(("joint2", "joint3"), "pva_pole_ratio_factor"),
             "servo_design.joint2/joint3.pva_pole_ratio_factor: joints 2-3's PVA triple pole"),
-    Unknown("torque_gain", "yt.torque.delay", "torque_step", -1.0, (0.01, 5.0), _torque_loop,
-            "servo_design.<every joint>.torque_loop_gain_factor with torque_feedforward false: the torque PI's "
-            "gain, acting alone (with the demand fed forward the step is the current loop's whatever the gain: "
-            "1.15 ms at the rule's gain, 1.64 ms at 1/100 of it; docs/IDENTIFICATION.md)"),
+    Coupled("torque_loop", (
+        Unknown("torque_gain", "yt.torque.delay", "torque_step", -1.0, (0.01, 5.0), _torque_loop,
+                "servo_design.<every joint>.torque_loop_gain_factor with torque_feedforward false: the torque "
+                "PI's gain, acting alone (with the demand fed forward the step is the current loop's whatever the "
+                "gain: 1.15 ms at the rule's gain, 1.64 ms at 1/100 of it; docs/IDENTIFICATION.md)"),
+        Unknown("torque_integral", "yt.torque.bandwidth", "torque_bandwidth", -1.3, (0.05, 20.0),
+                _servo_factor(JOINTS, "torque_integral_time_factor"),
+                "servo_design.<every joint>.torque_integral_time_factor: the torque PI's integral time, τ x "
+                "factor (the rule: on the lag τ); with the gain it fixes delay and bandwidth together")),
+        # the discrete PI on the current lag with a tick of loop delay, at the rule's integral time
+        # (docs/IDENTIFICATION.md): the gain speeds both rows, a longer integral time slows both
+        jacobian=((-1.0, 0.7), (1.0, -1.3))),
     Unknown("ripple", "yt.ripple.raw", "torque_ripple", 1.0, (0.1, 10.0), _ripple("bl25"),
             "catalogue_overrides.motors.bl25.torque_ripple: every Kt(θ) harmonic's amplitude times the factor"),
     Unknown("adc_gain", "yt.cal.cw", "torque_calibration", 1.0, (0.1, 10.0), _isolation_gain,
             "catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator's ADC path gain times the factor "
             "(the servo's own current signal, the amplifier's K_i feedback, is not this path)"),
 )
-"""In fitting order. The servo loops come first (the ripple's row depends on how joint 3 is moved);
+"""In fitting order (a Coupled group is fitted at once). The servo loops come first (the ripple's row depends on how joint 3 is moved);
 the ADC gain last, since it changes only what the estimator sees and its run's calibration is the
 identified set's."""
+
+
+def parts(fit: Fit) -> tuple[Unknown, ...]:
+    return fit.parts if isinstance(fit, Coupled) else (fit,)
+
+
+def scalar_unknowns(fits: tuple[Fit, ...] = UNKNOWNS) -> list[Unknown]:
+    return [u for fit in fits for u in parts(fit)]
 
 
 def seed_values() -> dict[str, float]:
@@ -181,7 +266,7 @@ def seed_values() -> dict[str, float]:
 def candidate_set(base: dict[str, Any], values: dict[str, float], name: str) -> dict[str, Any]:
     data = copy.deepcopy(base)
     data["name"] = name
-    by_name = {u.name: u for u in UNKNOWNS}
+    by_name = {u.name: u for u in scalar_unknowns()}
     for unknown, value in values.items():
         by_name[unknown].apply(data, value)
     return data
@@ -194,51 +279,70 @@ def write_set(data: dict[str, Any], path: Path, header: str = "") -> Path:
     return path
 
 
-def identify(base_name: str, name: str, unknowns: list[Unknown], out_root: Path, short: bool, composed: bool,
+def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: bool, composed: bool,
              tolerance: float, max_runs: int, log: Callable[[str], None] = print) -> Identified:
-    """Fit ``unknowns`` in order on ``base_name``; returns the identified set and its chosen runs."""
+    """Fit ``fits`` in order on ``base_name``; returns the identified set and its chosen runs."""
     from ddarm_description.params import resolve_arm_path
 
-    from .runner import run_experiment
+    from .runner import calibration_of, run_experiment
     seeds = seed_values()
     roles, _ = load_roles(tools_config_dir() / ROLES_FILE, list(seeds))
-    for u in unknowns:
+    for u in scalar_unknowns(tuple(fits)):
         role = roles.get(u.row)
         if role is None or role.role != "fit":
             raise FitError(f"{u.name}: row {u.row} is declared {role.role if role else 'nowhere'} in "
                            f"thesis_roles.yaml, not fit: it cannot fix a parameter")
     base = yaml.safe_load(resolve_arm_path(base_name).read_text())
+    earlier_records = (base.get("provenance") or {}).get("unknowns", {})
+    # a candidate is a file, so the runner finds no shipped calibration for it: its estimator gets
+    # the base set's (the ADC-gain fit's own run calibrates; its row does not use the file)
+    base_calibration = calibration_of(str(base.get("name", base_name)))
     values: dict[str, float] = {}
     provenance: dict[str, Any] = {}
     chosen_runs: dict[str, Path] = {}
-    for u in unknowns:
-        experiment = load_experiment(u.experiment)
-        runs: dict[float, Path] = {}
-        """The run directory of each value tried."""
+    for fit in fits:
+        group = parts(fit)
+        experiments = {u.experiment: load_experiment(u.experiment) for u in group}
+        runs: dict[tuple[float, ...], dict[str, Path]] = {}
+        """The run directory of each experiment, per tuple of values tried."""
 
-        def measure(value: float, u: Unknown = u, experiment=experiment, runs=runs) -> float:
-            trial = candidate_set(base, {**values, u.name: value}, name)
-            path = write_set(trial, out_root / "sets" / f"{u.name}-{len(runs)}.yaml")
-            run = run_experiment(replace(experiment, sim={**experiment.sim, "arm": str(path)}), out_root,
-                                 short=short, composed=composed)
-            runs[value] = run.run_dir
-            log(f"identify: {u.name} = {value:.5g}: {u.row} = {run.rows[u.row]:.5g} "
-                f"(thesis {seeds[u.row]:g}) [{run.run_dir.name}]")
-            return run.rows[u.row]
+        def measure(trial_values: list[float], group=group, experiments=experiments, runs=runs) -> list[float]:
+            trial = candidate_set(base, {**values, **{u.name: v for u, v in zip(group, trial_values)}}, name)
+            path = write_set(trial, out_root / "sets" / f"{fit.name}-{len(runs)}.yaml")
+            done = {n: run_experiment(replace(e, sim={**e.sim, "arm": str(path)},
+                                              estimator=None if e.estimator is None else
+                                              {**base_calibration, **e.estimator}),
+                                      out_root, short=short, composed=composed) for n, e in experiments.items()}
+            runs[tuple(trial_values)] = {n: r.run_dir for n, r in done.items()}
+            rows = [done[u.experiment].rows[u.row] for u in group]
+            log(f"identify: {', '.join(f'{u.name} = {v:.5g}' for u, v in zip(group, trial_values))}: "
+                + ", ".join(f"{u.row} = {m:.5g} (thesis {seeds[u.row]:g})" for u, m in zip(group, rows))
+                + f" [{', '.join(r.run_dir.name for r in done.values())}]")
+            return rows
 
         # an identified base starts each unknown from its fitted value (a refit confirms it in one run)
-        record = (base.get("provenance") or {}).get("unknowns", {}).get(u.name, {})
-        start = record["value"] if record.get("converged") else 1.0
-        result = fit_scalar(measure, seeds[u.row], start, u.exponent, u.bounds, tolerance, max_runs)
-        values[u.name] = result.value
-        chosen_runs[u.name] = runs[result.value]
-        provenance[u.name] = {
-            "sets": u.describes, "row": u.row, "experiment": u.experiment + (" (short form)" if short else ""),
-            "thesis": seeds[u.row], "measured": round(result.measured, 6), "value": round(result.value, 6),
-            "residual_pct": round(result.residual_pct, 3), "converged": result.converged,
-            "runs": [{"value": round(v, 6), "measured": round(m, 6)} for v, m in result.history]}
-        log(f"identify: {u.name} = {result.value:.5g}, {u.row} {result.residual_pct:+.2f} % of the thesis"
-            f"{'' if result.converged else ' (NOT within the tolerance)'}")
+        start = [earlier_records.get(u.name, {}).get("value", 1.0) if earlier_records.get(u.name, {}).get(
+            "converged") else 1.0 for u in group]
+        targets = [seeds[u.row] for u in group]
+        if isinstance(fit, Coupled):
+            results = fit_vector(measure, targets, start, [list(r) for r in fit.jacobian],
+                                 [u.bounds for u in group], tolerance, max_runs)
+        else:
+            results = [fit_scalar(lambda v: measure([v])[0], targets[0], start[0], fit.exponent, fit.bounds,
+                                  tolerance, max_runs)]
+        chosen = runs[tuple(r.value for r in results)]
+        for u, result in zip(group, results):
+            values[u.name] = result.value
+            chosen_runs[u.name] = chosen[u.experiment]
+            provenance[u.name] = {
+                "sets": u.describes, "row": u.row, "experiment": u.experiment + (" (short form)" if short else ""),
+                "thesis": seeds[u.row], "measured": round(result.measured, 6), "value": round(result.value, 6),
+                "residual_pct": round(result.residual_pct, 3), "converged": result.converged,
+                "runs": [{"value": round(v, 6), "measured": round(m, 6)} for v, m in result.history]}
+            if isinstance(fit, Coupled):
+                provenance[u.name]["fitted_with"] = [o.name for o in group if o is not u]
+            log(f"identify: {u.name} = {result.value:.5g}, {u.row} {result.residual_pct:+.2f} % of the thesis"
+                f"{'' if result.converged else ' (NOT within the tolerance)'}")
     data = candidate_set(base, values, name)
     # refitting some unknowns of an identified set keeps the record of the others
     earlier = base.get("provenance") or {}
@@ -274,7 +378,7 @@ HEADER = ("# Written by `ddarm_tools identify` (docs/IDENTIFICATION.md): the bas
 
 
 def main(argv: list[str] | None = None) -> int:
-    names = [u.name for u in UNKNOWNS]
+    names = [fit.name for fit in UNKNOWNS]
     p = argparse.ArgumentParser(prog="ddarm_tools identify", description=__doc__.split("\n")[0])
     p.add_argument("--base", default="mit_3dof", help="parameter set the unknowns are fitted on (an identified "
                    "set: refit the --only unknowns, keep the others and their record)")
@@ -285,11 +389,12 @@ def main(argv: list[str] | None = None) -> int:
                    help="estimator calibration of the identified set, written when the ADC gain is fitted "
                         "(default: ddarm_torque_estimator/config/calibration_<name>.yaml from the source "
                         "tree's root, else beside --output)")
-    p.add_argument("--only", nargs="+", choices=names, default=None, help="fit these unknowns only (in order)")
+    p.add_argument("--only", nargs="+", choices=names, default=None,
+                   help="fit these unknowns only (in order; torque_loop is the torque PI's gain and integral time)")
     p.add_argument("--short", action="store_true", help="the experiments' short CI forms")
     p.add_argument("--composed", action="store_true", help="every node in one process (faster)")
     p.add_argument("--tolerance-pct", type=float, default=2.0, help="stop once the row is this close (%%)")
-    p.add_argument("--max-runs", type=int, default=6, help="runs per unknown at most")
+    p.add_argument("--max-runs", type=int, default=6, help="runs per unknown (or coupled group) at most")
     p.add_argument("--out", type=Path, default=Path("runs/identify"), help="run directories go here")
     a = p.parse_args(argv)
     if not (0.0 < a.tolerance_pct < 50.0 and math.isfinite(a.tolerance_pct)):

@@ -109,8 +109,15 @@ def consistency_checks(thesis: dict[str, float]) -> list[str]:
     rows = {f: [thesis[f"yt.t72.m2m1.{a}.{tag}"] for a in TREND_CONFIGURATIONS]
             for f, tag in (("0.5 Hz", "0p5hz"), ("5 Hz", "5hz"))}
     trend = seed_checks.coupling_trend(relative, rows)
+    from ddarm_control.params import ServoParameters
+    from ddarm_description import load_arm
+    step = load_experiment("torque_step")
+    joint = step.sim["locked_joints"][0]                     # the torque experiments' joint, on its fixture
+    arm = load_arm(step.sim["arm"])
+    drive = arm.catalogue.drive(arm.joint_motors([joint])[joint].name)
     torque = seed_checks.torque_loop(thesis["yt.torque.delay"] / 1e3, thesis["yt.torque.settling"] / 1e3,
-                                     thesis["yt.torque.bandwidth"])
+                                     thesis["yt.torque.bandwidth"], drive.current_loop_time_constant_s,
+                                     ServoParameters().period_s)
     return seed_checks.markdown(
         slew, trend, torque, f"{thesis['yt.tip.accel']:g} m/s² at {SLEW_REACH_M:g} m, {thesis['yt.bw.base']:g} Hz at "
                      f"±{math.degrees(BANDWIDTH_AMPLITUDE_RAD):g}°",

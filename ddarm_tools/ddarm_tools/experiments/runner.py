@@ -99,7 +99,7 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
         sections[T.COMMANDER_NODE] = {"use_sim_time": True, "arm": arm, **commander}
     if experiment.estimator is not None:
         # the estimator reads its sensors' gains and its motors from the simulated arm set
-        sections[T.ESTIMATOR_NODE] = {"use_sim_time": True, "arm": arm, **_calibration_of(arm),
+        sections[T.ESTIMATOR_NODE] = {"use_sim_time": True, "arm": arm, **calibration_of(arm),
                                       **experiment.estimator}
     # who must hear tick 0 (servos wait for each tick's estimate and reference; the simulator stops
     # waiting for a joint after lockstep_timeout_s)
@@ -198,7 +198,7 @@ ARM_AWARE_TOOLS = {("ddarm_tools", "calibrate")}
 """Package executables an experiment may run that take ``--arm``."""
 
 
-def _calibration_of(arm: str) -> dict[str, str]:
+def calibration_of(arm: str) -> dict[str, str]:
     """The estimator's shipped calibration for a shipped arm set (calibration_<arm>.yaml), if any;
     else nothing (the node's default, made on mit_3dof: its gains are relative to the sensors'
     nominal gain, so they hold on a set with other sensor gains)."""

@@ -155,21 +155,95 @@ def fit_tailed_loop(delay_s: float, settling_s: float, bandwidth_hz: float) -> T
 
 
 @dataclass(frozen=True)
+class PiLoopScan:
+    """The servo's torque law (a PI on the estimate, no feedforward) on the drive's current loop,
+    discrete at the servo period with one tick of loop delay (plus ``extra_delay_ticks``): which
+    gains and integral times give the delay and bandwidth within ``match`` (relative), and the
+    longest settling time among them."""
+    current_lag_s: float
+    period_s: float
+    scanned: int
+    matching: int
+    longest_settling_s: float
+    """Among the matching points (nan when none match)."""
+    at: tuple[float, float, int] | None
+    """(gain, integral time in lags, extra delay ticks) of that point."""
+
+
+def _pi_loop_metrics(gain: np.ndarray, integral_s: np.ndarray, lag_s: float, period_s: float, extra: int,
+                     steps: int = 600) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(delay s, 2 % settling s, -3 dB bandwidth Hz) of the PI loop for every (gain, integral time)
+    pair; inf where the step does not settle within ``steps`` periods (unstable or too slow)."""
+    a = math.exp(-period_s / lag_s)
+    y = np.zeros((steps + 1,) + gain.shape)
+    integral = np.zeros(gain.shape)
+    for k in range(steps):
+        seen = y[k - extra] if k >= extra else 0.0
+        error = 1.0 - seen
+        u = gain * (error + integral / integral_s)
+        integral = integral + error * period_s
+        y[k + 1] = a * y[k] + (1.0 - a) * u
+    y = y[:steps]
+    with np.errstate(invalid="ignore"):
+        crossed = y >= 0.5
+        i = np.argmax(crossed, axis=0)
+        prev = np.take_along_axis(y, np.maximum(i - 1, 0)[None], 0)[0]
+        here = np.take_along_axis(y, i[None], 0)[0]
+        delay = (i - 1 + (0.5 - prev) / np.where(here > prev, here - prev, 1.0)) * period_s
+        outside = np.abs(y - 1.0) > 0.02
+        last = steps - 1 - np.argmax(outside[::-1], axis=0)
+        settling = np.where(outside.any(axis=0), (last + 1) * period_s, 0.0)
+    settled = np.all(np.isfinite(y), axis=0) & ~outside[-50:].any(axis=0) & crossed.any(axis=0)
+    w = 2 * math.pi * np.logspace(0, math.log10(0.5 / period_s), 600)
+    z = np.exp(1j * w * period_s)[:, None, None] if gain.ndim == 2 else np.exp(1j * w * period_s)[:, None]
+    plant = (1.0 - a) / (z - a)
+    controller = gain * (1.0 + period_s / (integral_s * (z - 1.0)))
+    response = np.abs(controller * plant / (1.0 + controller * plant * z ** (-extra)))
+    below = response < 10 ** (-3 / 20)
+    bandwidth = np.where(below.any(axis=0), w[np.argmax(below, axis=0)] / (2 * math.pi), np.inf)
+    return (np.where(settled, delay, np.inf), np.where(settled, settling, np.inf), np.where(settled, bandwidth, np.inf))
+
+
+@lru_cache(maxsize=8)
+def pi_loop_scan(delay_s: float, bandwidth_hz: float, current_lag_s: float, period_s: float,
+                 match: float = 0.1, extra_delays: tuple[int, ...] = (0, 1, 2, 3, 4)) -> PiLoopScan:
+    """Gains 0.02-2 (Nm per Nm of error) and integral times 0.2-60 lags, on a log grid, for each
+    extra delay."""
+    gains, integrals = np.meshgrid(np.logspace(math.log10(0.02), math.log10(2.0), 60),
+                                   np.logspace(math.log10(0.2), math.log10(60.0), 60), indexing="ij")
+    lag = current_lag_s + 0.5 * period_s
+    matching, longest, at = 0, math.nan, None
+    for extra in extra_delays:
+        delay, settling, bandwidth = _pi_loop_metrics(gains, integrals * lag, current_lag_s, period_s, extra)
+        ok = (np.abs(delay / delay_s - 1.0) <= match) & (np.abs(bandwidth / bandwidth_hz - 1.0) <= match)
+        matching += int(ok.sum())
+        if ok.any():
+            i = np.unravel_index(np.argmax(np.where(ok, settling, -1.0)), ok.shape)
+            if not settling[i] <= longest:
+                longest, at = float(settling[i]), (float(gains[i]), float(integrals[i]), extra)
+    return PiLoopScan(current_lag_s, period_s, gains.size * len(extra_delays), matching, longest, at)
+
+
+@dataclass(frozen=True)
 class TorqueLoopCheck:
     delay_s: float
     settling_s: float
     bandwidth_hz: float
     loops: list[SecondOrderStep]
     tailed: TailedLoop
+    pi: PiLoopScan
 
     def closest(self, attribute: str, target: float) -> SecondOrderStep:
         return min(self.loops, key=lambda loop: abs(getattr(loop, attribute) - target))
 
 
-def torque_loop(delay_s: float, settling_s: float, bandwidth_hz: float) -> TorqueLoopCheck:
+def torque_loop(delay_s: float, settling_s: float, bandwidth_hz: float, current_lag_s: float,
+                period_s: float) -> TorqueLoopCheck:
+    """``current_lag_s``: the drive's current-loop time constant; ``period_s``: the servo's."""
     return TorqueLoopCheck(delay_s, settling_s, bandwidth_hz,
                            second_order_steps(bandwidth_hz, np.round(np.arange(0.2, 1.501, 0.01), 2)),
-                           fit_tailed_loop(delay_s, settling_s, bandwidth_hz))
+                           fit_tailed_loop(delay_s, settling_s, bandwidth_hz),
+                           pi_loop_scan(delay_s, bandwidth_hz, current_lag_s, period_s))
 
 
 def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, torque: TorqueLoopCheck,
@@ -218,11 +292,23 @@ def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, torque: Torque
                       f"with a dead time T_d of {1e3 * tl.dead_time_s:g} ms (the smallest on a 0.5 ms grid at "
                       "which the fit is exact; the digital loop's sample and computation delay, which the thesis "
                       f"does not give): τ_f = {1e3 * tl.fast_time_constant_s:.2f} ms, b = {tl.tail_fraction:.3f}, "
-                      f"τ_s = {1e3 * tl.slow_time_constant_s:.1f} ms. That is "
-                      "the shape a PI loop with a slow integral and a loop delay gives: the torque-loop law to fit.")
+                      f"τ_s = {1e3 * tl.slow_time_constant_s:.1f} ms.")
     else:
         lines[-1] += (f" Nor does a fast loop with a slow tail with up to {1e3 * tl.dead_time_s:g} ms of dead time "
                       f"(best: {1e3 * tl.delay_time_s:.2f} ms, {1e3 * tl.settling_time_s:.1f} ms, "
                       f"{tl.bandwidth_hz:.1f} Hz).")
-    return lines
+    pi = torque.pi
+    lines += ["", f"**The servo's torque law against the three figures**: a PI on the estimate without feedforward, "
+              f"on the drive's current loop ({1e3 * pi.current_lag_s:.2f} ms) at the servo's {1e3 * pi.period_s:g} ms "
+              f"period with one tick of loop delay plus 0-4 more, gains 0.02-2 and integral times 0.2-60 lags "
+              f"({pi.scanned} loops): {pi.matching} give the delay and the bandwidth within ±10 %"]
+    if pi.at is None:
+        lines[-1] += ", so the law cannot meet both."
+    else:
+        gain, integral, extra = pi.at
+        lines[-1] += (f"; the longest settling among them is {1e3 * pi.longest_settling_s:.0f} ms (gain {gain:.3f}, "
+                      f"integral time {integral:.2f} lags, {extra} extra ticks), against the thesis's "
+                      f"{1e3 * torque.settling_s:g} ms. The slow tail is not a gain of this law: the identified arm "
+                      "fits its gain and integral time to the delay and the bandwidth and leaves the settling row "
+                      "as the check of what the law lacks (docs/IDENTIFICATION.md).")
     return lines
