@@ -246,8 +246,8 @@ UNKNOWNS: tuple[Fit, ...] = (
             "catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator's ADC path gain times the factor "
             "(the servo's own current signal, the amplifier's K_i feedback, is not this path)"),
 )
-"""In fitting order (a Coupled group is fitted at once). The servo loops come first (the ripple's row depends on how joint 3 is moved);
-the ADC gain last, since it changes only what the estimator sees and its run's calibration is the
+"""In fitting order (a Coupled group is fitted at once). The servo loops come first (the ripple's
+row depends on how joint 3 is moved); the ADC gain last, since it changes only what the estimator sees and its run's calibration is the
 identified set's."""
 
 
@@ -306,7 +306,8 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
         runs: dict[tuple[float, ...], dict[str, Path]] = {}
         """The run directory of each experiment, per tuple of values tried."""
 
-        def measure(trial_values: list[float], group=group, experiments=experiments, runs=runs) -> list[float]:
+        def measure(trial_values: list[float], fit=fit, group=group, experiments=experiments,
+                    runs=runs) -> list[float]:
             trial = candidate_set(base, {**values, **{u.name: v for u, v in zip(group, trial_values)}}, name)
             path = write_set(trial, out_root / "sets" / f"{fit.name}-{len(runs)}.yaml")
             done = {n: run_experiment(replace(e, sim={**e.sim, "arm": str(path)},
