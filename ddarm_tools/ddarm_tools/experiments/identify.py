@@ -247,8 +247,8 @@ UNKNOWNS: tuple[Fit, ...] = (
             "(the servo's own current signal, the amplifier's K_i feedback, is not this path)"),
 )
 """In fitting order (a Coupled group is fitted at once). The servo loops come first (the ripple's
-row depends on how joint 3 is moved); the ADC gain last, since it changes only what the estimator sees and its run's calibration is the
-identified set's."""
+row depends on how joint 3 is moved); the ADC gain last, since it changes only what the estimator
+sees and its run's calibration is the identified set's."""
 
 
 def parts(fit: Fit) -> tuple[Unknown, ...]:
