@@ -28,25 +28,13 @@ from ddarm_description.ros_parameters import declare, on_change
 
 from .laws import JointServo
 from .params import Mode, ReferenceSource, ServoNodeParameters, TorqueSource
-from .ticks import PHASE_CURRENTS, REFERENCES, TORQUE_DEMANDS, TORQUE_ESTIMATES, Measurement, TickAssembler, TickInputs
+from .ticks import REFERENCES, TORQUE_DEMANDS, TORQUE_ESTIMATES, Measurement, TickAssembler, TickInputs
 
 _DEMAND_MODES = (Mode.TORQUE, Mode.OPEN_LOOP)
 READY_POLL_S = 0.05
 """Wall period of the start-up check that every input topic has a matched publisher."""
 WATCH_PERIOD_S = 1.0
 """Wall period of the check that the simulator still talks (and of the status while it does not)."""
-
-
-def current_amplitude_a(phase_currents: list[float]) -> float:
-    """Phase-current amplitude from the three measured phases: sqrt(2/3 Σ (i_p − ī)²).
-
-    For balanced sinusoidal phases Σ i_p² = 3/2 I². The mean ī (zero-sequence part) is removed
-    first: it carries the common part of the isolation offsets, which would otherwise read as a
-    current at zero request. What is left of the offsets (their differences, a few tens of mA on
-    these sensors) biases the amplitude slightly; the acceleration estimate's low-frequency tach
-    path absorbs a constant bias (CONTROL.md §7)."""
-    mean = sum(phase_currents) / 3.0
-    return math.sqrt(2.0 / 3.0 * sum((i - mean) ** 2 for i in phase_currents))
 
 
 class ServoNode(Node):
@@ -74,14 +62,14 @@ class ServoNode(Node):
         default = qos_profile(T.DEFAULT_QOS)
         self.sub_joint_states = self.create_subscription(JointState, T.JOINT_STATES.name, self._on_joint_states,
                                                          default)
-        self.sub_currents = self.create_subscription(JointState, T.PHASE_CURRENTS.name_for(j),
-                                                     self._on_phase_currents, default)
         self.sub_references = self.create_subscription(JointState, T.COMMANDER_REFERENCES.name,
                                                        self._on_references, inputs)
-        self.sub_estimates = self.create_subscription(JointState, T.TORQUE_ESTIMATES.name,
-                                                      self._on_torque_estimates, inputs)
-        self.sub_demands = self.create_subscription(JointState, T.COMMANDER_TORQUE_REFERENCES.name,
-                                                    self._on_torque_references, inputs)
+        # the torque inputs are subscribed only while a tick needs them: every delivery costs each
+        # servo CPU on the lockstep path, and a position-mode servo has no use for them
+        self._torque_inputs = {TORQUE_ESTIMATES: (T.TORQUE_ESTIMATES.name, self._on_torque_estimates),
+                               TORQUE_DEMANDS: (T.COMMANDER_TORQUE_REFERENCES.name, self._on_torque_references)}
+        self._torque_subscriptions: dict[str, object] = {}
+        self._subscribe_required()
         self.create_subscription(Float64, T.REFERENCE.name_for(j), self._on_reference_topic, default)
         self.create_subscription(Float64, T.TORQUE_REFERENCE.name_for(j), self._on_torque_reference, default)
         self.create_subscription(ClockMsg, T.CLOCK.name, self._on_clock, default)
@@ -101,7 +89,7 @@ class ServoNode(Node):
 
     def _required(self) -> frozenset[str]:
         """The inputs a tick waits for, in the current mode and sources."""
-        needed = {PHASE_CURRENTS}
+        needed = set()
         if self.params.reference_source == ReferenceSource.COMMANDER.value:
             needed.add(REFERENCES)
         if self.servo.mode in _DEMAND_MODES and self.params.torque_source == TorqueSource.COMMANDER.value:
@@ -110,10 +98,21 @@ class ServoNode(Node):
             needed.add(TORQUE_ESTIMATES)
         return frozenset(needed)
 
+    def _subscribe_required(self) -> None:
+        """The tick assembler waits for, and the node subscribes to, the inputs the configuration needs."""
+        required = self._required()
+        self.ticks.required = required
+        inputs = qos_profile(T.STAMPED_INPUT_QOS)
+        for name, (topic, callback) in self._torque_inputs.items():
+            wanted = name in required
+            if wanted and name not in self._torque_subscriptions:
+                self._torque_subscriptions[name] = self.create_subscription(JointState, topic, callback, inputs)
+            elif not wanted and name in self._torque_subscriptions:
+                self.destroy_subscription(self._torque_subscriptions.pop(name))
+
     # ---------------------------------------------------------------- start-up and the simulator
     def _check_ready(self) -> None:
-        subscriptions = {PHASE_CURRENTS: self.sub_currents, REFERENCES: self.sub_references,
-                         TORQUE_DEMANDS: self.sub_demands, TORQUE_ESTIMATES: self.sub_estimates}
+        subscriptions = {REFERENCES: self.sub_references, **self._torque_subscriptions}
         if self.sub_joint_states.get_publisher_count() == 0 or any(
                 subscriptions[name].get_publisher_count() == 0 for name in self._required()):
             return
@@ -161,7 +160,7 @@ class ServoNode(Node):
             return reason
         self.params = new
         self.ticks.period_ns, self.ticks.stale_periods = round(new.period_s * 1e9), new.stale_periods
-        self.ticks.required = self._required()
+        self._subscribe_required()
         return None
 
     @property
@@ -175,7 +174,7 @@ class ServoNode(Node):
             self.servo.set_mode(mode)
         if self.params.mode != mode.value:
             self.set_parameters([Parameter("mode", value=mode.value)])
-        self.ticks.required = self._required()
+        self._subscribe_required()
 
     # ---------------------------------------------------------------- inputs
     def _index(self, names) -> tuple[int, list[int]] | None:
@@ -205,23 +204,17 @@ class ServoNode(Node):
         else:
             i, order = idx
             position, velocity = float(msg.position[i]), float(msg.velocity[i])
+            current = float(msg.effort[i]) if len(msg.effort) == n else math.nan
             if not (math.isfinite(position) and math.isfinite(velocity)):
                 self.errors.error("joint_states non-finite", f"{self.joint}: non-finite joint state stamped {k} "
                                                              f"ns ({position}, {velocity}); using the last good one")
+            if not math.isfinite(current):
+                self.errors.error("joint_states current", f"{self.joint}: no finite current amplitude (effort, A) in "
+                                                          f"{T.JOINT_STATES.name} stamped {k} ns ({len(msg.effort)} "
+                                                          f"efforts for {n} names); using the last good one")
             q = np.array([msg.position[o] for o in order]) if order else np.empty(0)
-            measurement = Measurement(k, position, velocity, q)
+            measurement = Measurement(k, position, velocity, current, q)
         self._answer(self.ticks.joint_state(k, measurement))
-
-    def _on_phase_currents(self, msg: JointState) -> None:
-        k = stamp_ns(msg.header.stamp)
-        amplitude = None
-        if len(msg.effort) != 3 or not all(math.isfinite(v) for v in msg.effort):
-            self.errors.error("phase_currents", f"ignored {self.sub_currents.topic_name} stamped {k} ns: needs "
-                                                f"three finite phase currents in effort, got {list(msg.effort)}; "
-                                                f"using the last good amplitude")
-        else:
-            amplitude = current_amplitude_a(list(msg.effort))
-        self._answer(self.ticks.offer(PHASE_CURRENTS, k, amplitude))
 
     def _on_references(self, msg: JointState) -> None:
         k = stamp_ns(msg.header.stamp)

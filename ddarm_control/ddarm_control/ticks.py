@@ -2,28 +2,29 @@
 Pure Python, no ROS: the node's callbacks only offer what arrived; ``JointServo.tick`` computes
 (as ros2_controllers' controllers do: callbacks store, update computes).
 
-Tick t_k is complete when the joint state stamped t_k and every *required* input stamped t_k are
-in: the joint's phase currents always; the commander's references, torque demands and the
+Tick t_k is complete when the joint state stamped t_k (which carries the joint's current amplitude)
+and every *required* input stamped t_k are in: the commander's references, torque demands and the
 estimator's torque estimates when the servo's configuration says so. Inputs of different ticks
 are never mixed. The newest complete joint-state tick is the one answered (older unanswered ticks
 are dropped with it), each tick at most once. An input absent for more than ``stale_periods``
-periods is no longer waited for: its held value stands in (the last phase-current amplitude, the
-last reference *position at rest*, the last torque demand, no estimate) and the tick says so.
+periods is no longer waited for: its held value stands in (the last reference *position at rest*, the last
+torque demand, no estimate) and the tick says so. A joint state without a finite current amplitude
+is answered with the last good one.
 When the joint states themselves stop, the ``/clock`` tick is answered from the old measurement
 (the servo then sees it is not fresh and holds). Stamps going back (a simulator reset or restart)
 start everything over.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-PHASE_CURRENTS = "phase_currents"
 REFERENCES = "commander references"
 TORQUE_DEMANDS = "commander torque references"
 TORQUE_ESTIMATES = "torque estimates"
-INPUTS = (PHASE_CURRENTS, REFERENCES, TORQUE_DEMANDS, TORQUE_ESTIMATES)
+INPUTS = (REFERENCES, TORQUE_DEMANDS, TORQUE_ESTIMATES)
 
 Reference = tuple[float, float, float]
 """Position (rad), velocity (rad/s) and acceleration (rad/s²) of a reference."""
@@ -31,11 +32,13 @@ Reference = tuple[float, float, float]
 
 @dataclass(frozen=True)
 class Measurement:
-    """One joint state: this joint's resolver angle and tach speed, and the whole arm's angles
-    (empty when the message did not name every joint; NaN values when it was malformed)."""
+    """One joint state: this joint's resolver angle, tach speed and phase-current amplitude, and the
+    whole arm's angles (empty when the message did not name every joint; NaN values when it was
+    malformed)."""
     stamp_ns: int
     position_rad: float
     velocity_rad_s: float
+    current_amplitude_a: float = float("nan")
     configuration_rad: np.ndarray = field(default_factory=lambda: np.empty(0))
 
 
@@ -60,7 +63,7 @@ class TickInputs:
 class TickAssembler:
     period_ns: int
     stale_periods: int
-    required: frozenset[str] = frozenset({PHASE_CURRENTS})
+    required: frozenset[str] = frozenset()
     ready: bool = False
     """False until the node can publish: only the newest joint state is kept meanwhile."""
     restarts: int = 0
@@ -75,9 +78,9 @@ class TickAssembler:
         self._states: dict[int, Measurement | None] = {}
         self._inputs: dict[str, dict[int, object]] = {name: {} for name in INPUTS}
         self._last_seen: dict[str, int | None] = {name: None for name in INPUTS}
-        self._last: dict[str, object] = {PHASE_CURRENTS: 0.0, REFERENCES: None, TORQUE_DEMANDS: None,
-                                         TORQUE_ESTIMATES: None}
+        self._last: dict[str, object] = {REFERENCES: None, TORQUE_DEMANDS: None, TORQUE_ESTIMATES: None}
         """The last value of each input a tick used: what a malformed message is replaced by."""
+        self._last_current_a = 0.0
         self._first_stamp: int | None = None
         self._newest_state_ns = -1
         self._clock_ns = -1
@@ -117,9 +120,9 @@ class TickAssembler:
         return self._complete()
 
     def _stale_value(self, name: str) -> object:
-        """What stands in for an input that stopped: the last amplitude, the last reference position
-        at rest (its velocity and acceleration would drive the joint on), the last torque demand,
-        no estimate (a torque servo without one holds)."""
+        """What stands in for an input that stopped: the last reference position at rest (its velocity
+        and acceleration would drive the joint on), the last torque demand, no estimate (a torque
+        servo without one holds)."""
         last = self._last[name]
         if name == REFERENCES:
             return None if last is None else (last[0], 0.0, 0.0)
@@ -189,7 +192,9 @@ class TickAssembler:
         for name, (value, _) in values.items():
             if value is not None:
                 self._last[name] = value
-        current = values.get(PHASE_CURRENTS, (self._last[PHASE_CURRENTS], None))[0]
+        if math.isfinite(measurement.current_amplitude_a):
+            self._last_current_a = measurement.current_amplitude_a
+        current = self._last_current_a
         reference = values.get(REFERENCES, (None, None))[0]
         demand = values.get(TORQUE_DEMANDS, (None, None))[0]
         estimate = values.get(TORQUE_ESTIMATES, (None, None))[0]

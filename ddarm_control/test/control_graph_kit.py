@@ -198,7 +198,6 @@ class FakeSim:
         n = graph.node
         self.pub_clock = n.create_publisher(Clock, "/clock", QOS)
         self.pub_js = n.create_publisher(JointState, "/ddarm/joint_states", QOS)
-        self.pub_pc = {j: n.create_publisher(JointState, f"/ddarm/{j}/phase_currents", QOS) for j in self.names}
         self.pub_refs = n.create_publisher(JointState, "/ddarm/commander/references", STAMPED_INPUT_QOS)
         self.torque_references = torque_references
         self.pub_torque_refs = (n.create_publisher(JointState, "/ddarm/commander/torque_references", STAMPED_INPUT_QOS)
@@ -218,7 +217,6 @@ class FakeSim:
         self._current: Tick | None = None
         # hooks: mutate the joint-state message of tick k, or skip publishing it (return False)
         self.joint_state_hook: Callable[[int, JointState], bool] | None = None
-        self.phase_hook: Callable[[int, JointState], bool] | None = None
 
     def _count(self, j: str) -> None:
         self.floats[j] += 1
@@ -239,8 +237,7 @@ class FakeSim:
         """Until every expected servo's stamped publisher is up and hears our joint states."""
         ok = self.g.spin_until(lambda: all(self.g.node.count_publishers(f"/ddarm/{j}/current_command/stamped")
                                            for j in self.expected)
-                               and self.pub_js.get_subscription_count() >= len(self.expected)
-                               and all(self.pub_pc[j].get_subscription_count() for j in self.expected),
+                               and self.pub_js.get_subscription_count() >= len(self.expected),
                                DISCOVERY_TIMEOUT_S)
         assert ok, "servos not discovered"
         if self.await_references:
@@ -269,18 +266,11 @@ class FakeSim:
         tick = Tick(k, {}, {j: p.angle_rad for j, p in self.plants.items()})
         self._current = tick
         self.pub_clock.publish(Clock(clock=stamp))
-        js = JointState(name=self.names, position=q.tolist(), velocity=v.tolist())
+        amplitudes = [abs(currents.get(j, 0.0)) for j in self.names]     # the servo's current signal
+        js = JointState(name=self.names, position=q.tolist(), velocity=v.tolist(), effort=amplitudes)
         js.header.stamp = stamp
         if self.joint_state_hook is None or self.joint_state_hook(k, js):
             self.pub_js.publish(js)
-        for j in self.names:
-            amp = currents.get(j, 0.0)
-            theta = 7.0 * float(q[self.names.index(j)])      # any electrical angle: only |i| is read
-            pc = JointState(name=["phase_a", "phase_b", "phase_c"],
-                            effort=[amp * math.sin(theta + p) for p in (0.0, 2 * math.pi / 3, 4 * math.pi / 3)])
-            pc.header.stamp = stamp
-            if self.phase_hook is None or self.phase_hook(k, pc):
-                self.pub_pc[j].publish(pc)
         references = None if self.references is None else self.references(t * 1e-9)
         if references is not None:
             r, rd, rdd = references

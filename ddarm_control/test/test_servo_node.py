@@ -131,14 +131,13 @@ def test_every_bad_input_is_logged_and_the_servo_keeps_answering(graph, servo):
             m.name = ["a", "b", "c"]                # joint2 missing
         if k == 41:
             m.position = [0.0, math.nan, 0.0]       # a non-finite reading
+        if k == 42:
+            m.effort = [0.0, 2.0]                   # two current amplitudes for three joints
+        if k == 43:
+            m.effort = [0.0, math.inf, 0.0]         # a non-finite current amplitude (throttled: not logged)
         bad_ticks[k] = True
         return True
-
-    def pc_hook(k, m):
-        if k == 42:
-            m.effort = [1.0, 2.0]                   # two phases
-        return True
-    sim.joint_state_hook, sim.phase_hook = js_hook, pc_hook
+    sim.joint_state_hook = js_hook
     sim.wait_ready()
     sim.step(60)
     assert graph.set_parameter(NODE, "reference_source", "topic") == (True, "")
@@ -166,7 +165,7 @@ def test_every_bad_input_is_logged_and_the_servo_keeps_answering(graph, servo):
     assert "refused reference at 31000000 ns: reference 10.5708 rad outside the joint range" in log
     assert "ignored /ddarm/joint_states stamped 40000000 ns" in log
     assert "non-finite joint state stamped 41000000 ns" in log
-    assert "ignored /ddarm/joint2/phase_currents stamped 42000000 ns" in log
+    assert "no finite current amplitude (effort, A) in /ddarm/joint_states stamped 42000000 ns (2 efforts" in log
     assert log.count("refused /ddarm/joint2/reference") == 3
     assert "refused /ddarm/joint2/torque_reference inf Nm" in log
     # the graph kept running: every tick was answered at once (no lockstep timeout), stamped like its state

@@ -25,6 +25,20 @@ THREE_PHASE_FACTOR = 1.5
 """sin²(θ) + sin²(θ+120°) + sin²(θ+240°) = 3/2 for every θ."""
 
 
+def current_amplitude_a(phase_currents) -> float:
+    """Phase-current amplitude (A) from the three measured phases: sqrt(2/3 Σ (i_p − ī)²).
+
+    For balanced sinusoidal phases Σ i_p² = 3/2 I². The mean ī (zero-sequence part) is removed
+    first: it carries the common part of the isolation offsets, which would otherwise read as a
+    current at zero request. What is left of the offsets (their differences, a few tens of mA on
+    these sensors) biases the amplitude slightly; the acceleration estimate's low-frequency tach
+    path absorbs a constant bias (docs/CONTROL.md §7). Plain floats, not numpy: the simulator
+    computes it every tick for every joint."""
+    a, b, c = (float(i) for i in phase_currents)
+    mean = (a + b + c) / 3.0
+    return math.sqrt(2.0 / 3.0 * ((a - mean) ** 2 + (b - mean) ** 2 + (c - mean) ** 2))
+
+
 PHASE_ANGLES_RAD = np.array([0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0])
 """φ_p of phases (a, b, c) in (7.1): i_p = I sin(θ_e + φ_p) (docs/CONVENTIONS.md)."""
 

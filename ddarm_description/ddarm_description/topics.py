@@ -100,11 +100,12 @@ DIAGNOSTICS = "diagnostic_msgs/msg/DiagnosticArray"
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", SIM_NODE, "simulation time", "every tick (1 kHz)")
 JOINT_STATES = Topic(
     "/ddarm/joint_states", JOINT_STATE, SIM_NODE,
-    "measured: `position` resolver angle (rad, 16-bit), `velocity` tach / 2.2 V/(rad/s) (rad/s)", "every tick")
+    "measured: `position` resolver angle (rad, 16-bit), `velocity` tach / 2.2 V/(rad/s) (rad/s), `effort` "
+    "phase-current amplitude (A) from the measured phase currents (the servo's own current signal)", "every tick")
 PHASE_CURRENTS = Topic(
     "/ddarm/{joint}/phase_currents", JOINT_STATE, SIM_NODE,
     "`name` [phase_a, phase_b, phase_c]; `effort` measured A (nominal chain, offsets and gain errors included); "
-    "`position` raw ADC counts", "every tick")
+    "`position` raw ADC counts (the estimator's input)", "every tick")
 TRUE_JOINT_STATES = Topic(
     "/ddarm/sim/true_joint_states", JOINT_STATE, SIM_NODE,
     "ground truth: `position` rad, `velocity` rad/s, `effort` delivered motor torque Nm (mean over the last "

@@ -21,6 +21,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
 from ddarm_description import topics as T
+from ddarm_description.motors import current_amplitude_a
 from ddarm_description.ros_node import LATCHED as LATCHED_QOS
 from ddarm_description.ros_node import QOS, StartupError, ThrottledErrors, run_node, stamp_ns, to_stamp
 from ddarm_description.ros_parameters import declare, on_change
@@ -218,6 +219,8 @@ class SimNode(Node):
         self.pub_clock.publish(self.m_clock)
         m = self.m_joints
         m.header.stamp, m.position, m.velocity = stamp, s.position_rad.tolist(), s.velocity_rad_s.tolist()
+        # each servo's own current signal rides with its joint state: one message a servo waits for
+        m.effort = [current_amplitude_a(phases) for phases in s.phase_currents_a.tolist()]
         self.pub_joints.publish(m)
         for i, pub in enumerate(self.pub_currents):
             c = self.m_currents[i]

@@ -1,7 +1,9 @@
 """Test process: answers every /ddarm/joint_states tick with a deterministic PD current command
-(stamped with the state's stamp) for the given joints, and records every state it received.
+(stamped with the state's stamp) for the given joints, and records every state it received
+(stamp, positions, velocities, current amplitudes) and, in ``<output>_phases.npy``, every phase
+current of every joint (stamp, joint index, three phases in A).
 
-argv: output.npz, comma-separated joints, ticks to record before exiting (0: until SIGINT),
+argv: output.npy, comma-separated joints, ticks to record before exiting (0: until SIGINT),
 ticks after which it stops answering (0: never).
 """
 import sys
@@ -26,12 +28,19 @@ class Responder(Node):
         self.index = [["joint1", "joint2", "joint3"].index(j) for j in joints]
         self.pubs = [self.create_publisher(JointState, f"/ddarm/{j}/current_command/stamped", QOS) for j in joints]
         self.records = []
+        self.phases = []
         self.create_subscription(JointState, "/ddarm/joint_states", self.on_state, QOS)
+        for i, j in enumerate(("joint1", "joint2", "joint3")):
+            self.create_subscription(JointState, f"/ddarm/{j}/phase_currents",
+                                     lambda m, i=i: self.phases.append([self.stamp_ns(m), i, *m.effort]), QOS)
+
+    @staticmethod
+    def stamp_ns(msg):
+        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
     def on_state(self, msg):
         q, qd = np.array(msg.position), np.array(msg.velocity)
-        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        self.records.append(np.concatenate([[stamp_ns], q, qd]))
+        self.records.append(np.concatenate([[self.stamp_ns(msg)], q, qd, msg.effort]))
         if self.answer_limit and len(self.records) > self.answer_limit:
             return
         current = (KP * (TARGET - q) - KD * qd) / KT
@@ -52,6 +61,7 @@ def main():
         pass
     finally:
         np.save(out, np.array(node.records))
+        np.save(out[:-len(".npy")] + "_phases.npy", np.array(node.phases))
         node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()

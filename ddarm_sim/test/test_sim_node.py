@@ -58,6 +58,24 @@ def test_lockstep_runs_every_tick_and_is_deterministic_under_load(domain, tmp_pa
     assert np.all(np.abs(moved) > 0.5)                                    # the commands did act
 
 
+def test_joint_states_carry_each_servos_current_amplitude_from_its_phase_currents(domain, tmp_path):
+    """``/ddarm/joint_states`` effort is the amplitude of the same tick's measured phase currents
+    (``current_amplitude_a``), bit for bit: the servo's current signal no longer needs its own
+    phase-current message. The PD responder drives every joint, so the amplitudes are not zero."""
+    from ddarm_description.motors import current_amplitude_a
+    states, _ = _lockstep_run(domain, tmp_path, "amps", ticks=200)
+    phases = np.load(tmp_path / "amps_phases.npy")
+    by_tick = {(int(r[0]), int(r[1])): r[2:5] for r in phases}
+    checked = 0
+    for row in states:
+        for j in range(3):
+            if (int(row[0]), j) in by_tick:
+                assert row[7 + j] == current_amplitude_a(by_tick[(int(row[0]), j)]), (row[0], j)
+                checked += 1
+    assert checked >= 3 * 190                       # phase currents heard for (nearly) every tick
+    assert np.all(np.isfinite(states[:, 7:10])) and np.all(states[20:, 7:10].max(axis=0) > 0.1)
+
+
 def test_turning_fixture_parameter(domain, tmp_path):
     """fixture_velocity_deg_s turns a locked joint at that speed whatever the servo commands (the
     responder's), while the free joints move: 5 deg/s over 299 ticks, to 0.03 deg (a few ticks of
