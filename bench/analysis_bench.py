@@ -45,8 +45,7 @@ def bench(duration_s: float) -> None:
         size = sum(f.stat().st_size for f in bag.glob("*.mcap"))
         print(f"bag size: {size / 1e6:.1f} MB")
         topics = [bagio.JOINT_STATES, bagio.TRUE_JOINT_STATES, bagio.REFERENCES, bagio.TORQUE_ESTIMATES,
-                  bagio.DRIVE_STATUS] + [t for j in synthetic.JOINTS
-                                         for t in (bagio.phase_currents_topic(j), bagio.current_command_topic(j))]
+                  bagio.DRIVE_STATUS, bagio.PHASE_CURRENTS] + [bagio.current_command_topic(j) for j in synthetic.JOINTS]
         start = time.perf_counter()
         data = bagio.read_bag(bag, topics, progress=False)
         elapsed = time.perf_counter() - start

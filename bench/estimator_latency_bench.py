@@ -6,7 +6,7 @@ Prints ``name: value unit`` lines. Run from the repo root after ``bash scripts/s
 - core: estimates per second of ``TorqueEstimator.estimate`` for one sample per call (what the node
   does per joint and tick) and for a block of samples;
 - end to end: the installed ``estimator_node`` (3 joints, the shipped calibration) in its own
-  process; this process publishes ``/ddarm/joint_states`` and the three ``phase_currents`` of a tick,
+  process; this process publishes ``/ddarm/joint_states`` and ``/ddarm/phase_currents`` of a tick,
   waits for ``/ddarm/torque_estimates`` with that stamp (lockstep, as a torque-mode servo waits),
   then sends the next tick. Latency = last phase-current publication -> estimate received here, so
   it includes one DDS hop back; the node's own processing time is read from its status.
@@ -77,7 +77,7 @@ def end_to_end(ticks: int, domain: int) -> dict[str, float]:
     node.create_subscription(JointState, "/ddarm/torque_estimates", on_estimate, qos)
     node.create_subscription(DiagnosticArray, "/ddarm/estimator/status", status.append, qos)
     states = node.create_publisher(JointState, "/ddarm/joint_states", qos)
-    phases = [node.create_publisher(JointState, f"/ddarm/{j}/phase_currents", qos) for j in JOINTS]
+    phases = [node.create_publisher(JointState, "/ddarm/phase_currents", qos)]
     try:
         deadline = time.monotonic() + 30.0
         while not (all(p.get_subscription_count() for p in [states, *phases])
@@ -95,13 +95,13 @@ def end_to_end(ticks: int, domain: int) -> dict[str, float]:
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10**9)
             msg.name, msg.position = list(JOINTS), theta
             states.publish(msg)
-            for pub in phases:
-                m = JointState()
-                m.header.stamp = msg.header.stamp
-                m.name = ["phase_a", "phase_b", "phase_c"]
-                m.position = [float(v) for v in np.round(2048 + 300 * np.sin(k / 50 + np.array([0, 2, 4]) * math.pi / 3)
-                                                         + rng.normal(0, 1, 3))]
-                pub.publish(m)
+            m = JointState()
+            m.header.stamp = msg.header.stamp
+            m.name = [f"{j}/{p}" for j in JOINTS for p in ("phase_a", "phase_b", "phase_c")]
+            m.position = [float(v) for _ in JOINTS
+                          for v in np.round(2048 + 300 * np.sin(k / 50 + np.array([0, 2, 4]) * math.pi / 3)
+                                            + rng.normal(0, 1, 3))]
+            phases[0].publish(m)
             sent = time.perf_counter()
             wait_until = time.monotonic() + 5.0
             while stamp not in received:

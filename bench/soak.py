@@ -23,8 +23,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PER_TICK_TOPICS = ("/clock", "/ddarm/joint_states", "/ddarm/sim/true_joint_states", "/ddarm/torque_estimates",
-                   "/ddarm/commander/references", *(f"/ddarm/joint{i}/{t}" for i in (1, 2, 3)
-                                                    for t in ("phase_currents", "current_command/stamped")))
+                   "/ddarm/commander/references", "/ddarm/phase_currents",
+                   *(f"/ddarm/joint{i}/current_command/stamped" for i in (1, 2, 3)))
 SINE = "-p profile:=sine -p start:=immediate -p amplitude:=[0.3,0.3,0.3] -p frequency_hz:=0.5 -p duration_s:=100000.0"
 
 

@@ -3,7 +3,7 @@ field means (JointState is used as a stamped vector, so its ``position``/``veloc
 say different things on different topics), rate and QoS. Pure Python (no rclpy).
 
 Nodes, tools, scripts and tests take names from here (``JOINT_STATES.name``,
-``PHASE_CURRENTS.name_for("joint2")``); QoS becomes an rclpy profile in
+``CURRENT_COMMAND.name_for("joint2")``); QoS becomes an rclpy profile in
 ``ddarm_description.ros_node.qos_profile``; the topic tables of docs/INTERFACES.md are generated
 from it (``topic_table_markdown``) and a test keeps them in step. Model: mcap's
 ``well_known.py`` constants; ros2_controllers documents each controller's topics in one place.
@@ -14,6 +14,12 @@ from dataclasses import dataclass
 
 JOINT_NAMES = ("joint1", "joint2", "joint3")
 NAMESPACE = "/ddarm"
+PHASES = ("phase_a", "phase_b", "phase_c")
+
+
+def phase_names(joint: str) -> tuple[str, str, str]:
+    """One joint's three entries of ``/ddarm/phase_currents`` (``joint2/phase_a`` ...)."""
+    return tuple(f"{joint}/{phase}" for phase in PHASES)
 
 
 @dataclass(frozen=True)
@@ -103,9 +109,10 @@ JOINT_STATES = Topic(
     "measured: `position` resolver angle (rad, 16-bit), `velocity` tach / 2.2 V/(rad/s) (rad/s), `effort` "
     "phase-current amplitude (A) from the measured phase currents (the servo's own current signal)", "every tick")
 PHASE_CURRENTS = Topic(
-    "/ddarm/{joint}/phase_currents", JOINT_STATE, SIM_NODE,
-    "`name` [phase_a, phase_b, phase_c]; `effort` measured A (nominal chain, offsets and gain errors included); "
-    "`position` raw ADC counts (the estimator's input)", "every tick")
+    "/ddarm/phase_currents", JOINT_STATE, SIM_NODE,
+    "every joint's three phases in one message: `name` <joint>/phase_a, <joint>/phase_b, <joint>/phase_c per "
+    "joint; `effort` measured A (nominal chain, offsets and gain errors included); `position` raw ADC counts (the "
+    "estimator's input)", "every tick")
 TRUE_JOINT_STATES = Topic(
     "/ddarm/sim/true_joint_states", JOINT_STATE, SIM_NODE,
     "ground truth: `position` rad, `velocity` rad/s, `effort` delivered motor torque Nm (mean over the last "

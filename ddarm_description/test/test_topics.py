@@ -32,7 +32,9 @@ def test_every_topic_is_unique_and_published_by_a_known_node():
     patterns = [t.pattern for t in T.TOPICS]
     assert len(patterns) == len(set(patterns))
     assert {t.publisher for t in T.TOPICS} <= set(NODES)
-    assert T.by_name("/ddarm/joint2/phase_currents") is T.PHASE_CURRENTS
+    assert T.by_name("/ddarm/joint2/current_command") is T.CURRENT_COMMAND
+    assert T.by_name("/ddarm/phase_currents") is T.PHASE_CURRENTS
+    assert T.phase_names("joint2") == ("joint2/phase_a", "joint2/phase_b", "joint2/phase_c")
     with pytest.raises(KeyError):
         T.by_name("/ddarm/nonsense")
 

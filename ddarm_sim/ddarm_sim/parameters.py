@@ -43,7 +43,7 @@ class SimNodeParameters:
                                                   "publisher")
     startup_sensor_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. "
                                                          "/ddarm/estimator) that must be subscribed to "
-                                                         "/ddarm/joint_states and every phase_currents topic "
+                                                         "/ddarm/joint_states and /ddarm/phase_currents "
                                                          "before tick 0 (a torque servo waits for the "
                                                          "estimate of each tick)")
     startup_state_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. "

@@ -31,7 +31,6 @@ from .lockstep import LockstepGate, Offer
 from .parameters import JOINTS, SimNodeParameters
 from .simulation import SimConfig, Simulation
 
-PHASES = ["phase_a", "phase_b", "phase_c"]
 FAULT_COMMAND_TIMEOUT = 4
 FAULT_WATCHDOG = 8
 PROGRESS_PREFIX = "progress: "
@@ -74,7 +73,7 @@ class SimNode(Node):
         self.pub_clock = self.create_publisher(Clock, T.CLOCK.name, QOS)
         self.pub_joints = self.create_publisher(JointState, T.JOINT_STATES.name, QOS)
         self.pub_truth = self.create_publisher(JointState, T.TRUE_JOINT_STATES.name, QOS)
-        self.pub_currents = [self.create_publisher(JointState, T.PHASE_CURRENTS.name_for(j), QOS) for j in JOINTS]
+        self.pub_currents = self.create_publisher(JointState, T.PHASE_CURRENTS.name, QOS)
         self.pub_drive = self.create_publisher(JointState, T.DRIVE_STATUS.name, QOS)
         self.pub_status = self.create_publisher(DiagnosticArray, T.SIM_STATUS.name, QOS)
         self.pub_rtf = self.create_publisher(Float64, T.REAL_TIME_FACTOR.name, QOS)
@@ -209,7 +208,7 @@ class SimNode(Node):
         self.m_clock = Clock()
         self.m_joints = JointState(name=list(JOINTS))
         self.m_truth = JointState(name=list(JOINTS))
-        self.m_currents = [JointState(name=PHASES) for _ in JOINTS]
+        self.m_currents = JointState(name=[n for j in JOINTS for n in T.phase_names(j)])
         self.m_drive = JointState(name=list(JOINTS))
 
     def publish(self, s) -> int:
@@ -222,11 +221,10 @@ class SimNode(Node):
         # each servo's own current signal rides with its joint state: one message a servo waits for
         m.effort = [current_amplitude_a(phases) for phases in s.phase_currents_a.tolist()]
         self.pub_joints.publish(m)
-        for i, pub in enumerate(self.pub_currents):
-            c = self.m_currents[i]
-            c.header.stamp = stamp
-            c.position, c.effort = s.phase_adc_counts[i].astype(float).tolist(), s.phase_currents_a[i].tolist()
-            pub.publish(c)
+        c = self.m_currents
+        c.header.stamp = stamp
+        c.position, c.effort = s.phase_adc_counts.astype(float).ravel().tolist(), s.phase_currents_a.ravel().tolist()
+        self.pub_currents.publish(c)
         t = self.m_truth
         t.header.stamp, t.position = stamp, s.true_position_rad.tolist()
         t.velocity, t.effort = s.true_velocity_rad_s.tolist(), s.motor_torque_nm.tolist()
@@ -302,8 +300,7 @@ class SimNode(Node):
             absent = [n for n in self.params.startup_listeners
                       if not (self._listens_to(n, everything) and self._has_matched(n, everything))]
             absent += [n for n in self.params.startup_sensor_listeners
-                       if not self._listens_to(n, [self.pub_joints.topic_name]
-                                               + [pub.topic_name for pub in self.pub_currents])]
+                       if not self._listens_to(n, [self.pub_joints.topic_name, self.pub_currents.topic_name])]
             absent += [n for n in self.params.startup_state_listeners
                        if not self._listens_to(n, [self.pub_clock.topic_name, self.pub_joints.topic_name])]
             if (not missing and not absent and servers <= listeners

@@ -1,7 +1,7 @@
 """Test process: answers every /ddarm/joint_states tick with a deterministic PD current command
 (stamped with the state's stamp) for the given joints, and records every state it received
-(stamp, positions, velocities, current amplitudes) and, in ``<output>_phases.npy``, every phase
-current of every joint (stamp, joint index, three phases in A).
+(stamp, positions, velocities, current amplitudes) and, in ``<output>_phases.npy``, every
+``/ddarm/phase_currents`` message (stamp, then the phase currents in A in the message's order).
 
 argv: output.npy, comma-separated joints, ticks to record before exiting (0: until SIGINT),
 ticks after which it stops answering (0: never).
@@ -30,9 +30,8 @@ class Responder(Node):
         self.records = []
         self.phases = []
         self.create_subscription(JointState, "/ddarm/joint_states", self.on_state, QOS)
-        for i, j in enumerate(("joint1", "joint2", "joint3")):
-            self.create_subscription(JointState, f"/ddarm/{j}/phase_currents",
-                                     lambda m, i=i: self.phases.append([self.stamp_ns(m), i, *m.effort]), QOS)
+        self.create_subscription(JointState, "/ddarm/phase_currents",
+                                 lambda m: self.phases.append([self.stamp_ns(m), *m.effort]), QOS)
 
     @staticmethod
     def stamp_ns(msg):

@@ -60,12 +60,13 @@ def test_lockstep_runs_every_tick_and_is_deterministic_under_load(domain, tmp_pa
 
 def test_joint_states_carry_each_servos_current_amplitude_from_its_phase_currents(domain, tmp_path):
     """``/ddarm/joint_states`` effort is the amplitude of the same tick's measured phase currents
-    (``current_amplitude_a``), bit for bit: the servo's current signal no longer needs its own
-    phase-current message. The PD responder drives every joint, so the amplitudes are not zero."""
+    (``current_amplitude_a`` of that joint's three in ``/ddarm/phase_currents``), bit for bit: the
+    servo's current signal needs no phase-current message. The PD responder drives every joint, so
+    the amplitudes are not zero."""
     from ddarm_description.motors import current_amplitude_a
     states, _ = _lockstep_run(domain, tmp_path, "amps", ticks=200)
     phases = np.load(tmp_path / "amps_phases.npy")
-    by_tick = {(int(r[0]), int(r[1])): r[2:5] for r in phases}
+    by_tick = {(int(r[0]), j): r[1 + 3 * j:4 + 3 * j] for r in phases for j in range(3)}
     checked = 0
     for row in states:
         for j in range(3):
@@ -73,6 +74,7 @@ def test_joint_states_carry_each_servos_current_amplitude_from_its_phase_current
                 assert row[7 + j] == current_amplitude_a(by_tick[(int(row[0]), j)]), (row[0], j)
                 checked += 1
     assert checked >= 3 * 190                       # phase currents heard for (nearly) every tick
+    assert phases.shape[1] == 10                    # stamp and 9 phases: every joint's in one message
     assert np.all(np.isfinite(states[:, 7:10])) and np.all(states[20:, 7:10].max(axis=0) > 0.1)
 
 
@@ -266,7 +268,7 @@ def test_load_starts_at_the_requested_tick(domain, tmp_path):
 
 
 JOINTS3 = ("joint1", "joint2", "joint3")
-SENSOR_TOPICS = [("/ddarm/joint_states", JointState)] + [(f"/ddarm/{j}/phase_currents", JointState) for j in JOINTS3]
+SENSOR_TOPICS = [("/ddarm/joint_states", JointState), ("/ddarm/phase_currents", JointState)]
 COMMAND_TOPICS = [(f"/ddarm/{j}/current_command/stamped", JointState) for j in JOINTS3]
 
 

@@ -27,7 +27,7 @@ TICK_NS = 1_000_000  # simulated 1 kHz tick
 BASE_TOPICS = {
     "/clock": "rosgraph_msgs/msg/Clock",
     "/ddarm/joint_states": "sensor_msgs/msg/JointState",
-    "/ddarm/joint1/phase_currents": "sensor_msgs/msg/JointState",
+    "/ddarm/phase_currents": "sensor_msgs/msg/JointState",
     "/ddarm/joint1/current_command": "std_msgs/msg/Float64",
 }
 LATE_TOPIC = "/ddarm/joint2/current_command/stamped"
@@ -43,7 +43,8 @@ def expected_fields(topic: str, tick: int) -> dict[str, Any]:
         return {"clock": (sec, nanosec)}
     if topic.endswith("/current_command"):
         return {"data": 0.001 * tick - 3.5}
-    names = ["phase_a", "phase_b", "phase_c"] if topic.endswith("phase_currents") else ["joint1", "joint2", "joint3"]
+    names = (["joint1/phase_a", "joint1/phase_b", "joint1/phase_c"] if topic.endswith("phase_currents")
+             else ["joint1", "joint2", "joint3"])
     return {"stamp": (sec, nanosec), "frame_id": "", "name": names,
             "position": [tick * 1e-3, -tick * 2e-3, 0.5], "velocity": [1.0, 2.0, float(tick % 7)],
             "effort": [] if topic == LATE_TOPIC else [0.25 * tick, 0.0, -1.0]}

@@ -72,6 +72,6 @@ def test_losses_count_only_per_tick_topics_against_the_clock():
 def test_the_registry_marks_the_per_tick_topics():
     from ddarm_description import topics as T
     per_tick = {name for topic in T.TOPICS if topic.per_tick for name in topic.names()}
-    assert {"/clock", "/ddarm/joint_states", "/ddarm/joint1/phase_currents", "/ddarm/torque_estimates",
+    assert {"/clock", "/ddarm/joint_states", "/ddarm/phase_currents", "/ddarm/torque_estimates",
             "/ddarm/commander/references", "/ddarm/joint3/current_command/stamped"} <= per_tick
     assert not per_tick & {"/ddarm/estimator/status", "/ddarm/sim/drive_status", "/ddarm/joint1/servo_state"}

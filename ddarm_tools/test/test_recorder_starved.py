@@ -30,8 +30,8 @@ RECORDER = ROOT / "install/ddarm_tools/lib/ddarm_tools/recorder_node"
 RESPONDER = ROOT / "ddarm_sim/test/sim_responder.py"
 TICKS = 3000
 HOG_BURST_S, HOG_PAUSE_S = 2.0, 1.0
-PER_TICK = ("/clock", "/ddarm/joint_states", "/ddarm/sim/true_joint_states",
-            *(f"/ddarm/joint{i}/{t}" for i in (1, 2, 3) for t in ("phase_currents", "current_command/stamped")))
+PER_TICK = ("/clock", "/ddarm/joint_states", "/ddarm/sim/true_joint_states", "/ddarm/phase_currents",
+            *(f"/ddarm/joint{i}/current_command/stamped" for i in (1, 2, 3)))
 
 
 def _starved_run(tmp: Path, name: str, sim_params: dict, recorder_params: dict) -> dict:

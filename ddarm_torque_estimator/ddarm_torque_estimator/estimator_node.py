@@ -1,8 +1,8 @@
 """`ddarm_torque_estimator estimator_node`: joint torque from the phase currents, every tick.
 
 Node ``/ddarm/estimator`` (docs/INTERFACES.md). Subscribes ``/ddarm/joint_states`` (resolver angle)
-and ``/ddarm/<joint>/phase_currents`` (raw ADC counts in ``position``), matches them by stamp
-(``matcher.StampMatcher``: a tick is estimated only when every topic has delivered that stamp),
+and ``/ddarm/phase_currents`` (every joint's raw ADC counts in ``position``, by name), matches them by
+stamp (``matcher.StampMatcher``: a tick is estimated only when both have delivered that stamp),
 runs the core (``estimator.TorqueEstimator``) and publishes ``/ddarm/<joint>/torque_estimate``
 (Float64) and ``/ddarm/torque_estimates`` (JointState, stamp = the phase currents' stamp), plus
 ``/ddarm/estimator/status`` (DiagnosticArray) every ``status_period_s``.
@@ -136,8 +136,8 @@ class EstimatorNode(Node):
                                                     qos_with(DurabilityPolicy.TRANSIENT_LOCAL))
         self._status_pub = self.create_publisher(DiagnosticArray, T.ESTIMATOR_STATUS.name, qos)
         self.create_subscription(JointState, T.JOINT_STATES.name, self._on_joint_states, qos)
-        for j in p.joints:
-            self.create_subscription(JointState, T.PHASE_CURRENTS.name_for(j), self._phase_callback(j), qos)
+        self._phase_index_cache: tuple[tuple[str, ...], list[list[int]] | None] = ((), None)
+        self.create_subscription(JointState, T.PHASE_CURRENTS.name, self._on_phase_currents, qos)
         self.create_timer(p.status_period_s, self._publish_status)
         state = "calibrated" if all(j.calibrated for j in self._joints.values()) else "UNCALIBRATED"
         self.get_logger().info(f"estimating {', '.join(p.joints)} ({state}: {self._calibration_note})")
@@ -209,15 +209,23 @@ class EstimatorNode(Node):
         position = msg.position
         self._offer(JOINT_STATES_KEY, msg, [float(position[i]) for i in index])
 
-    def _phase_callback(self, joint: str):
-        topic = T.PHASE_CURRENTS.name_for(joint)
-
-        def on_phase_currents(msg: JointState) -> None:
-            if len(msg.position) != 3:
-                self._malformed_input(topic, f"{len(msg.position)} ADC counts in position; need 3 (phases a, b, c)")
-                return
-            self._offer(joint, msg, msg.position)
-        return on_phase_currents
+    def _on_phase_currents(self, msg: JointState) -> None:
+        """Every joint's ADC counts of one tick, in one message: each estimated joint's three, by name."""
+        names = tuple(msg.name)
+        cached, index = self._phase_index_cache
+        if names != cached:
+            wanted = [T.phase_names(j) for j in self.params.joints]
+            index = ([[names.index(n) for n in phases] for phases in wanted]
+                     if all(n in names for phases in wanted for n in phases) else None)
+            self._phase_index_cache = (names, index)
+        if index is None or len(msg.position) != len(names):
+            self._malformed_input(T.PHASE_CURRENTS.name, f"names {list(names)} with {len(msg.position)} ADC counts "
+                                  f"in position; need <joint>/phase_a, _b, _c of every joint of "
+                                  f"{list(self.params.joints)}, one count each")
+            return
+        counts = msg.position
+        for joint, phases in zip(self.params.joints, index):
+            self._offer(joint, msg, [counts[i] for i in phases])
 
     def _malformed_input(self, topic: str, text: str) -> None:
         self._malformed += 1
@@ -231,7 +239,7 @@ class EstimatorNode(Node):
         if self._matcher.dropped != before:
             self._period["dropped"] += self._matcher.dropped - before
             self.errors.error("unmatched", f"dropped {self._matcher.dropped} stamp(s) so far that never matched on "
-                            f"every topic (joint_states + phase currents of {list(self.params.joints)})")
+                            f"both topics (joint_states and the phase currents of {list(self.params.joints)})")
         if complete is not None:
             self._estimate(msg.header.stamp, complete)
 

@@ -1,7 +1,7 @@
 """Test publisher for the estimator node tests (run as a process): the sim's sensor topics at 1 kHz.
 
-Publishes ``/ddarm/joint_states`` (joints 1-3, resolver angles) and ``/ddarm/<joint>/phase_currents``
-(raw ADC counts in ``position``) of joints 2 and 3 from ``estimator_testutil.tick_sample``. Waits
+Publishes ``/ddarm/joint_states`` (joints 1-3, resolver angles) and ``/ddarm/phase_currents``
+(raw ADC counts in ``position``, joints 2 and 3 by name) from ``estimator_testutil.tick_sample``. Waits
 until the node subscribes to every topic, publishes ``--ticks`` ticks paced at ``--rate``, waits
 until every message is acknowledged, prints ``published N`` and exits. Exit 3: no subscriber.
 
@@ -12,9 +12,9 @@ writers seeing the node's readers does not mean its readers have matched our wri
 reader drops what arrives before (one tick lost that way failed CI). An estimate proves that all
 of its readers hear us.
 
-Modes: ``good``; ``bad`` = NaN counts on joint2 every NAN_EVERY ticks, joint3 stamped half a tick
-late on ticks [100, 110) (they never match), and a 2-element phase-current message for joint2 on
-ticks [200, 205) (malformed).
+Modes: ``good``; ``bad`` = NaN counts on joint2 every NAN_EVERY ticks, the phase currents stamped
+half a tick late on ticks [100, 110) (they never match), and only two counts for joint2 on ticks
+[200, 205) (malformed).
 """
 from __future__ import annotations
 
@@ -54,8 +54,8 @@ def main() -> None:
     rclpy.init()
     node = rclpy.create_node("estimator_testpub")
     states = node.create_publisher(JointState, "/ddarm/joint_states", QOS)
-    phases = {j: node.create_publisher(JointState, f"/ddarm/{j}/phase_currents", QOS) for j in JOINTS}
-    pubs = [states, *phases.values()]
+    phases = node.create_publisher(JointState, "/ddarm/phase_currents", QOS)
+    pubs = [states, phases]
     estimates = []
     if a.warmup:
         node.create_subscription(JointState, "/ddarm/torque_estimates", estimates.append, QOS)
@@ -98,17 +98,21 @@ def publish_tick(states, phases, s, k: int, mode: str) -> None:
     """Tick ``k`` of the sensor topics (the bad ones are chosen by it; warm-up ticks are always good)."""
     angles = [s.resolver_rad.get(j, 0.0) for j in ALL_JOINTS]
     states.publish(joint_state(s.stamp_ns, ALL_JOINTS, angles))
+    names, counts = [], []
+    stamp = s.stamp_ns
     for j in JOINTS:
-        counts = list(s.adc_counts[j])
-        stamp = s.stamp_ns
+        joint_counts = list(s.adc_counts[j])
         if mode == "bad":
             if j == "joint2" and is_nan_tick(k):
-                counts[1] = float("nan")
-            if j == "joint3" and k in UNMATCHED_TICKS:
-                stamp += 500_000
+                joint_counts[1] = float("nan")
+            if k in UNMATCHED_TICKS:
+                stamp = s.stamp_ns + 500_000
             if j == "joint2" and k in MALFORMED_TICKS:
-                counts = counts[:2]
-        phases[j].publish(joint_state(stamp, ("phase_a", "phase_b", "phase_c")[:len(counts)], counts))
+                joint_counts = joint_counts[:2]
+        names += [f"{j}/{phase}" for phase in ("phase_a", "phase_b", "phase_c")[:len(joint_counts)]]
+        counts += joint_counts
+    phases.publish(joint_state(stamp, names, counts))
+
 
 if __name__ == "__main__":
     main()

@@ -218,7 +218,7 @@ def test_bad_input_is_logged_held_and_never_nan(ros_domain, listener, calibratio
             assert got[k][0] == pytest.approx(expected[k]["joint2"], abs=1e-9)
         assert got[k][1] == pytest.approx(expected[k]["joint3"], abs=1e-9), "joint3 is unaffected"
     values = listener.last_status()["/ddarm/estimator"][2]
-    # each half-tick-late joint3 message leaves two incomplete stamps; a malformed one leaves one
+    # each half-tick-late phase message leaves two incomplete stamps; a malformed one leaves one
     # (plus the warm-up ticks that reached some of the node's readers and not all)
     assert values["unmatched_dropped"] == str(2 * len(UNMATCHED_TICKS) + len(MALFORMED_TICKS) + warmup - warm_estimated)
     assert values["malformed"] == str(len(MALFORMED_TICKS))

@@ -43,8 +43,13 @@ REFERENCES = T.COMMANDER_REFERENCES.name
 DRIVE_STATUS = T.DRIVE_STATUS.name
 
 
-def phase_currents_topic(joint: str) -> str:
-    return T.PHASE_CURRENTS.name_for(joint)
+PHASE_CURRENTS = T.PHASE_CURRENTS.name
+
+
+def joint_phases(series: JointStateSeries, joint: str, field: str) -> np.ndarray:
+    """(n, 3) samples of one joint's three phases in ``/ddarm/phase_currents`` (``field``:
+    ``effort`` amperes, ``position`` ADC counts)."""
+    return np.stack([series.column(field, name) for name in T.phase_names(joint)], axis=1)
 
 
 def current_command_topic(joint: str) -> str:

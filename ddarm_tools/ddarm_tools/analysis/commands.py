@@ -168,7 +168,7 @@ def run_step(ctx: Context, report: Report, response: Signal, reference: Signal |
 
 def _unit(signal: Signal) -> str:
     units = {"position": "rad", "velocity": "rad/s", "effort": "Nm"}
-    if signal.topic.endswith("/current_command/stamped") or signal.topic.endswith("/phase_currents"):
+    if signal.topic.endswith("/current_command/stamped") or signal.topic == bagio.PHASE_CURRENTS:
         return "A"
     return units.get(signal.field, "")
 
@@ -465,15 +465,15 @@ def run_stiffness(ctx: Context, report: Report, arm, positions: str, force_n, lo
 # -------------------------------------------------------------------------- motor constant
 def run_motor_constant(ctx: Context, report: Report, arm, torque: Signal, min_torque_fraction: float):
     motor, _ = _motor(arm, ctx.joint)
-    currents_topic = bagio.phase_currents_topic(ctx.joint)
+    currents_topic = bagio.PHASE_CURRENTS
     data = ctx.read([currents_topic, torque.topic], optional=[bagio.DRIVE_STATUS])
     currents = data[currents_topic]
-    if not isinstance(currents, bagio.JointStateSeries) or currents.effort.shape[1] != 3:
-        raise AnalysisInputError(f"{currents_topic} must be a JointState with 3 phase currents in effort")
+    if not isinstance(currents, bagio.JointStateSeries):
+        raise AnalysisInputError(f"{currents_topic} must be a JointState with the phase currents in effort")
     tt, tau = ctx.samples(data, torque)
     sources = [tt] + ([data[bagio.DRIVE_STATUS].time_s] if bagio.DRIVE_STATUS in data else [])
     span = overlap(currents.time_s, *sources)
-    t, phase_currents = currents.time_s[span], currents.effort[span]
+    t, phase_currents = currents.time_s[span], bagio.joint_phases(currents, ctx.joint, "effort")[span]
     resistance = motor.phase_resistance_ohm
     source = f"catalogue {motor.name} at ambient ({resistance:.4g} Ω)"
     if bagio.DRIVE_STATUS in data:

@@ -31,12 +31,13 @@ from pathlib import Path
 import numpy as np
 from scipy import signal
 
+from ddarm_description import topics as T
+
 from ..bag.msgdef import ros2msg_definition
 from . import bagio
 from .bagio import JointStateSeries, ScalarSeries
 
 JOINTS = ("joint1", "joint2", "joint3")
-PHASES = ("phase_a", "phase_b", "phase_c")
 
 
 def write_bag(path: str | Path, series: list[JointStateSeries | ScalarSeries], compression: str = "zstd") -> Path:
@@ -180,9 +181,10 @@ def write_demo_bag(path: str | Path, duration_s: float = 10.0, rate_hz: float = 
         joint_states(bagio.TORQUE_ESTIMATES, JOINTS, t, effort=estimate),
         joint_states(bagio.DRIVE_STATUS, JOINTS, t, temperature),
     ]
+    every_phase = np.concatenate([phase_currents if joint == "joint2" else np.zeros((n, 3)) for joint in JOINTS],
+                                 axis=1)
+    series.append(joint_states(bagio.PHASE_CURRENTS, tuple(p for joint in JOINTS for p in T.phase_names(joint)), t,
+                               2048.0 + 204.8 * 0.3 * every_phase, effort=every_phase))
     for j, joint in enumerate(JOINTS):
-        currents = phase_currents if joint == "joint2" else np.zeros((n, 3))
-        series.append(joint_states(bagio.phase_currents_topic(joint), PHASES, t,
-                                   2048.0 + 204.8 * 0.3 * currents, effort=currents))
         series.append(joint_states(bagio.current_command_topic(joint), (joint,), t, effort=command[:, j]))
     return write_bag(path, series)

@@ -40,7 +40,6 @@ if TYPE_CHECKING:   # the simulator (PyBullet) is imported only by the functions
 
 JOINT_STATES = T.JOINT_STATES.name
 TRUE_JOINT_STATES = T.TRUE_JOINT_STATES.name
-PHASE_NAMES = ("phase_a", "phase_b", "phase_c")
 JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
 
 POSITION_MARGIN_RAD = math.radians(5.0)
@@ -198,17 +197,18 @@ def write_bag(recording: Recording, bag_dir: str | Path) -> dict[str, int]:
     writer = BagWriter(Path(bag_dir))
     try:
         channels = {t: writer.add_topic(TopicSpec(t, JOINT_STATE_TYPE, qos))
-                    for t in [JOINT_STATES, TRUE_JOINT_STATES]
-                    + T.PHASE_CURRENTS.names(r.joint_names) + T.CURRENT_COMMAND_STAMPED.names(r.joint_names)}
+                    for t in [JOINT_STATES, TRUE_JOINT_STATES, T.PHASE_CURRENTS.name]
+                    + T.CURRENT_COMMAND_STAMPED.names(r.joint_names)}
+        phase_names = [n for joint in r.joint_names for n in T.phase_names(joint)]
         names = r.joint_names
         for i, stamp in enumerate(r.stamp_ns.tolist()):
             out = [(JOINT_STATES, _joint_state(stamp, names, r.position_rad[i], r.velocity_rad_s[i])),
                    (TRUE_JOINT_STATES, _joint_state(stamp, names, r.true_position_rad[i], r.true_velocity_rad_s[i],
-                                                    r.motor_torque_nm[i]))]
+                                                    r.motor_torque_nm[i])),
+                   # effort: measured amperes, position: raw ADC counts, every joint (docs/INTERFACES.md)
+                   (T.PHASE_CURRENTS.name, _joint_state(stamp, phase_names, r.adc_counts[i].ravel(), (),
+                                                        r.phase_currents_a[i].ravel()))]
             for j, joint in enumerate(names):
-                # effort: measured amperes, position: raw ADC counts (docs/INTERFACES.md)
-                out.append((T.PHASE_CURRENTS.name_for(joint),
-                            _joint_state(stamp, PHASE_NAMES, r.adc_counts[i, j], (), r.phase_currents_a[i, j])))
                 out.append((T.CURRENT_COMMAND_STAMPED.name_for(joint),
                             _joint_state(stamp, [joint], (), (), [r.request_a[i, j]])))
             for topic, msg in out:
@@ -225,6 +225,7 @@ class RecordingError(ValueError):
 def read_bag(bag: str | Path, joints: tuple[str, ...] | None = None) -> Recording:
     """Read a calibration run bag (written by ``write_bag`` or recorded from the sim node with the
     same procedure) into a Recording. Ticks missing on any topic are left out."""
+    from ddarm_tools.analysis.bagio import joint_phases
     from ddarm_tools.analysis.bagio import read_bag as read_series
     from ddarm_tools.analysis.errors import AnalysisInputError
 
@@ -235,7 +236,7 @@ def read_bag(bag: str | Path, joints: tuple[str, ...] | None = None) -> Recordin
         missing = [j for j in joints if j not in names]
         if missing:
             raise RecordingError(f"{bag}: {JOINT_STATES} has no joint {missing} (names: {list(names)})")
-        topics = [JOINT_STATES, TRUE_JOINT_STATES] + [T.PHASE_CURRENTS.name_for(j) for j in joints] \
+        topics = [JOINT_STATES, TRUE_JOINT_STATES, T.PHASE_CURRENTS.name] \
             + [T.CURRENT_COMMAND_STAMPED.name_for(j) for j in joints]
         series = read_series(bag, topics)
     except AnalysisInputError as exc:
@@ -261,6 +262,13 @@ def read_bag(bag: str | Path, joints: tuple[str, ...] | None = None) -> Recordin
         if np.any(np.diff(stamps[t]) <= 0):
             raise RecordingError(f"{bag}: stamps of {t} are not increasing (one run per bag)")
 
+    def phases(fld: str) -> np.ndarray:
+        s = series[T.PHASE_CURRENTS.name]
+        try:
+            return np.stack([joint_phases(s, joint, fld)[rows(T.PHASE_CURRENTS.name)] for joint in joints], axis=1)
+        except AnalysisInputError as exc:
+            raise RecordingError(str(exc)) from None
+
     def per_joint(topic_of, fld: str, width: int) -> np.ndarray:
         out = np.empty((len(common), len(joints), width))
         for j, joint in enumerate(joints):
@@ -275,8 +283,8 @@ def read_bag(bag: str | Path, joints: tuple[str, ...] | None = None) -> Recordin
         joint_names=joints, tick_ns=int(np.median(tick)) if len(tick) else 0, stamp_ns=common,
         position_rad=np.stack([column(JOINT_STATES, "position", j) for j in joints], axis=1),
         velocity_rad_s=np.stack([column(JOINT_STATES, "velocity", j) for j in joints], axis=1),
-        adc_counts=per_joint(T.PHASE_CURRENTS.name_for, "position", 3),
-        phase_currents_a=per_joint(T.PHASE_CURRENTS.name_for, "effort", 3),
+        adc_counts=phases("position"),
+        phase_currents_a=phases("effort"),
         true_position_rad=np.stack([column(TRUE_JOINT_STATES, "position", j) for j in joints], axis=1),
         true_velocity_rad_s=np.stack([column(TRUE_JOINT_STATES, "velocity", j) for j in joints], axis=1),
         motor_torque_nm=np.stack([column(TRUE_JOINT_STATES, "effort", j) for j in joints], axis=1),
