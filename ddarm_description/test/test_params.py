@@ -231,6 +231,6 @@ def test_the_identified_set_is_the_ideal_arm_with_only_fitted_values_changed():
     assert {k: v for k, v in identified.items() if k not in fitted} == {k: v for k, v in ideal.items()
                                                                        if k not in fitted}
     record = identified["provenance"]["unknowns"]
-    assert set(record) <= {"pv_speed", "pva_base", "pva_arm", "torque_gain", "ripple", "adc_gain"}
+    assert set(record) <= {"pv_speed", "pva_base", "pva_arm", "torque_gain", "torque_integral", "ripple", "adc_gain"}
     assert all({"row", "thesis", "measured", "value", "residual_pct", "converged", "runs"} <= set(r)
                for r in record.values())
