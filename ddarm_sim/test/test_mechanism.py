@@ -306,3 +306,21 @@ def test_viscous_friction_decays_a_spinning_joint_at_b_over_h():
     h11 = arm.inertia_matrix(q)[0, 0]
     assert spin(arm) == pytest.approx(2.0 * math.exp(-5.0 * 0.2 / h11), rel=2e-3)
     assert spin(load_arm("mit_3dof")) == pytest.approx(2.0, rel=1e-4), "the ideal set: no decay"
+
+
+@pytest.mark.parametrize("name", ["mit_3dof_unbalanced", "mit_3dof_identified"])
+def test_the_model_gravity_holds_the_arm_still_balanced_or_not(name):
+    """The servos' gravity feed-forward (``ArmModel.gravity_torque``) and the PyBullet linkage agree
+    on every arm set, an unbalanced forearm (g6 = 0.08 m, m4 != m5) included: applied as joint
+    torques at rest it leaves the arm still. 1e-7 rad over 200 physics steps (40 ms): a gravity
+    torque error of 1 mNm on joint 3's 0.76 kg m² would move it 1e-6 rad in that time."""
+    model = load_arm(name)
+    q = np.radians([0.0, 90.0, -5.0])
+    tau = model.gravity_torque(q)
+    with Mechanism(model) as m:
+        m.reset(q)
+        for _ in range(200):
+            m.step(tau)
+        moved, speed = m.state()
+    np.testing.assert_allclose(moved, q, atol=1e-7)
+    np.testing.assert_allclose(speed, 0.0, atol=1e-5)

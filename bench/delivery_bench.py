@@ -1,0 +1,107 @@
+"""What one message costs its publisher, per matched reader: the floor under the lockstep graph.
+
+Prints ``name: value unit`` lines. A JointState of the simulator's joint-state size (three names,
+three positions, velocities and efforts) is published 3000 times, 0.5 ms apart, to 1 and then 3
+reader processes (EventsExecutor, each taking every message); the publisher times its own
+``publish`` call. Then the same with the message serialised once and only its stamp patched
+(``publish(bytes)``): what is left is rmw and Fast DDS, not rclpy's message conversion.
+
+    source scripts/env.sh && python -m ddarm_description.testing python bench/delivery_bench.py
+"""
+from __future__ import annotations
+
+import struct
+import subprocess
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import JointState
+
+from ddarm_description.ros_node import QOS
+
+TOPIC = "/ddarm_bench/joint_states"
+MESSAGES = 3000
+READER = f"""
+import sys, time
+import rclpy
+from rclpy.experimental import EventsExecutor
+from sensor_msgs.msg import JointState
+from ddarm_description.ros_node import QOS
+rclpy.init()
+node = rclpy.create_node("delivery_reader")
+got = []
+node.create_subscription(JointState, "{TOPIC}", got.append, QOS)
+executor = EventsExecutor()
+executor.add_node(node)
+end = time.monotonic() + float(sys.argv[1])
+while time.monotonic() < end and len(got) < int(sys.argv[2]):
+    executor.spin_once(timeout_sec=0.1)
+print(len(got), flush=True)
+"""
+
+
+def publish_costs(node, publisher, serialised: bool) -> np.ndarray:
+    msg = JointState(name=["joint1", "joint2", "joint3"], position=[0.1, 0.2, 0.3], velocity=[0.0] * 3,
+                     effort=[0.0] * 3)
+    template = bytearray(serialize_message(msg))     # CDR: 4-byte encapsulation, then stamp sec, nanosec
+    costs = np.empty(MESSAGES)
+    for k in range(MESSAGES):
+        sec, nanosec = divmod(k * 1_000_000, 10**9)
+        start = time.perf_counter()
+        if serialised:
+            struct.pack_into("<iI", template, 4, sec, nanosec)
+            publisher.publish(bytes(template))
+        else:
+            msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+            msg.position = [0.1 + 1e-6 * k, 0.2, 0.3]
+            publisher.publish(msg)
+        costs[k] = time.perf_counter() - start
+        time.sleep(0.0005)
+    return costs
+
+
+def run(readers: int, serialised: bool) -> float:
+    procs = [subprocess.Popen([sys.executable, "-c", READER, "30", str(MESSAGES)], stdout=subprocess.PIPE, text=True)
+             for _ in range(readers)]
+    node = rclpy.create_node("delivery_bench")
+    publisher = node.create_publisher(JointState, TOPIC, QOS)
+    try:
+        deadline = time.monotonic() + 20.0
+        while publisher.get_subscription_count() < readers:
+            if time.monotonic() > deadline:
+                raise RuntimeError("readers not matched within 20 s")
+            time.sleep(0.05)
+        time.sleep(1.0)                      # our writer matched theirs; let their readers match ours
+        costs = publish_costs(node, publisher, serialised)
+        received = [int(p.communicate(timeout=40)[0].strip() or 0) for p in procs]
+        if min(received) < MESSAGES:
+            print(f"# warning: readers got {received} of {MESSAGES}", file=sys.stderr)
+        return float(np.median(costs))
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+        node.destroy_node()
+
+
+def main() -> None:
+    rclpy.init()
+    try:
+        figures = {(readers, serialised): run(readers, serialised) for serialised in (False, True)
+                   for readers in (1, 3)}
+    finally:
+        rclpy.shutdown()
+    for (readers, serialised), cost in figures.items():
+        kind = "serialised_once" if serialised else "message"
+        print(f"delivery_publish_{kind}_{readers}_readers: {1e6 * cost:.1f} us (median publish call)")
+    for serialised in (False, True):
+        kind = "serialised_once" if serialised else "message"
+        per_reader = (figures[(3, serialised)] - figures[(1, serialised)]) / 2.0
+        print(f"delivery_publish_{kind}_per_extra_reader: {1e6 * per_reader:.1f} us")
+
+
+if __name__ == "__main__":
+    main()
