@@ -32,6 +32,7 @@ from collections.abc import Callable, Sequence
 
 import rclpy
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -71,6 +72,31 @@ def stamp_ns(stamp: Time) -> int:
 
 def to_stamp(ns: int) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+class MatchReport:
+    """``<node>/subscriptions``, latched: how many publishers each of a node's readers has matched,
+    published whenever that changes (polled on the steady clock, so it works before simulated time
+    starts). A lockstep simulator waits for it before tick 0: the graph's view shows a subscription
+    before a writer's samples reach its reader, and a volatile reader drops what comes before."""
+
+    def __init__(self, node: Node, topic: str, readers: Callable[[], dict], poll_s: float = 0.05):
+        from rclpy.clock import Clock, ClockType
+        self._node, self._readers, self._reported = node, readers, None
+        self.publisher = node.create_publisher(DiagnosticArray, topic, LATCHED)
+        node.create_timer(poll_s, self.update, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def update(self) -> None:
+        counts = {topic: reader.get_publisher_count() for topic, reader in self._readers().items()}
+        if counts == self._reported:
+            return
+        self._reported = counts
+        msg = DiagnosticArray()
+        msg.header.stamp = self._node.get_clock().now().to_msg()
+        msg.status.append(DiagnosticStatus(level=DiagnosticStatus.OK, name=self._node.get_fully_qualified_name()[1:],
+                                           message=f"{len(counts)} readers",
+                                           values=[KeyValue(key=t, value=str(n)) for t, n in sorted(counts.items())]))
+        self.publisher.publish(msg)
 
 
 class ThrottledErrors:

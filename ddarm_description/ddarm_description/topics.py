@@ -159,6 +159,11 @@ ESTIMATOR_STATUS = Topic(
     "`/ddarm/estimator`: calibrated / UNCALIBRATED (+ why), published, matched, unmatched_dropped, malformed, "
     "processing time; `/ddarm/estimator/<joint>`: holding, KCL residual and threshold, fault counters",
     "`status_period_s` (0.1 s)")
+ESTIMATOR_SUBSCRIPTIONS = Topic(
+    "/ddarm/estimator/subscriptions", DIAGNOSTICS, ESTIMATOR_NODE,
+    "one status; its values: per input topic (`/ddarm/joint_states`, `/ddarm/phase_currents`), the number of "
+    "publishers its reader has matched (a lockstep simulator waits for them before tick 0)", "on change",
+    LATCHED_QOS)
 COMMANDER_REFERENCES = Topic(
     "/ddarm/commander/references", JOINT_STATE, COMMANDER_NODE,
     "`position` reference (rad), `velocity` (rad/s), `effort` reference acceleration (rad/s²), per joint; stamp = "
@@ -190,8 +195,9 @@ RECORDER_CLOCK = Topic(
 TOPICS: tuple[Topic, ...] = (
     CLOCK, JOINT_STATES, PHASE_CURRENTS, TRUE_JOINT_STATES, DRIVE_STATUS, SIM_STATUS, REAL_TIME_FACTOR,
     CURRENT_COMMAND_STAMPED, CURRENT_COMMAND, SERVO_STATE, SERVO_STATUS, REFERENCE, TORQUE_REFERENCE,
-    TORQUE_ESTIMATE, TORQUE_ESTIMATES, ESTIMATOR_STATUS, COMMANDER_REFERENCES, COMMANDER_TORQUE_REFERENCES,
-    COMMANDER_PROGRESS, COMMANDER_DONE, COMMANDER_GOAL, JOINT_GOAL, RECORDER_SUBSCRIPTIONS, RECORDER_CLOCK)
+    TORQUE_ESTIMATE, TORQUE_ESTIMATES, ESTIMATOR_STATUS, ESTIMATOR_SUBSCRIPTIONS, COMMANDER_REFERENCES,
+    COMMANDER_TORQUE_REFERENCES, COMMANDER_PROGRESS, COMMANDER_DONE, COMMANDER_GOAL, JOINT_GOAL,
+    RECORDER_SUBSCRIPTIONS, RECORDER_CLOCK)
 
 SIM_RESET = Service("/ddarm/sim/reset", "std_srvs/srv/Trigger", SIM_NODE, "back to t = 0, same seed")
 SIM_RESET_FAULTS = Service("/ddarm/sim/reset_faults", "std_srvs/srv/Trigger", SIM_NODE, "clear latched faults")

@@ -44,8 +44,9 @@ class SimNodeParameters:
     startup_sensor_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. "
                                                          "/ddarm/estimator) that must be subscribed to "
                                                          "/ddarm/joint_states and /ddarm/phase_currents "
-                                                         "before tick 0 (a torque servo waits for the "
-                                                         "estimate of each tick)")
+                                                         "before tick 0, and whose readers have matched them "
+                                                         "if the node reports it on <node>/subscriptions "
+                                                         "(a torque servo waits for the estimate of each tick)")
     startup_state_listeners: tuple[str, ...] = declared((), "", "lockstep: fully qualified nodes (e.g. "
                                                         "/ddarm/commander) that must be subscribed to /clock "
                                                         "and /ddarm/joint_states before tick 0 (servos that "

@@ -299,8 +299,9 @@ class SimNode(Node):
             everything = [t for t in self._all_topics() + self._published_graph_topics() if t not in reports]
             absent = [n for n in self.params.startup_listeners
                       if not (self._listens_to(n, everything) and self._has_matched(n, everything))]
+            sensors = [self.pub_joints.topic_name, self.pub_currents.topic_name]
             absent += [n for n in self.params.startup_sensor_listeners
-                       if not self._listens_to(n, [self.pub_joints.topic_name, self.pub_currents.topic_name])]
+                       if not (self._listens_to(n, sensors) and self._has_matched(n, sensors))]
             absent += [n for n in self.params.startup_state_listeners
                        if not self._listens_to(n, [self.pub_clock.topic_name, self.pub_joints.topic_name])]
             if (not missing and not absent and servers <= listeners
@@ -324,8 +325,9 @@ class SimNode(Node):
                 if name.startswith(T.NAMESPACE + "/") and self.count_publishers(name) > 0]
 
     def _has_matched(self, node: str, topics: list[str]) -> bool:
-        """A listener that reports its readers' matches (the recorder: ``<node>/subscriptions``)
-        has matched every publisher of every topic; one that does not is taken at the graph's word."""
+        """A listener that reports its readers' matches (the recorder and the estimator:
+        ``<node>/subscriptions``) has matched every publisher of every topic; one that does not is
+        taken at the graph's word."""
         report_topic = f"{node}/subscriptions"
         if not self.get_publishers_info_by_topic(report_topic):
             return True

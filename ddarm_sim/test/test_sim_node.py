@@ -362,3 +362,10 @@ def test_lockstep_start_waits_for_the_recorders_matched_readers(domain, tmp_path
     servo's writer once reached the recorder 390 ticks late); tick 0 comes once it has."""
     topics = _all_sim_topics() + COMMAND_TOPICS
     _start_waits_for(domain, tmp_path, "startup_listeners", topics, [], report=True)
+
+
+def test_lockstep_start_waits_for_the_estimators_matched_readers(domain, tmp_path):
+    """A sensor listener that reports its readers' matches (the estimator does): subscribed to the
+    joint states and the phase currents is not enough while its report says a reader has not
+    matched the simulator's writer (a volatile reader drops what comes before); tick 0 comes once it has."""
+    _start_waits_for(domain, tmp_path, "startup_sensor_listeners", SENSOR_TOPICS, [], report=True)

@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
@@ -26,7 +25,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosgraph_msgs.msg import Clock
 
 from ddarm_description import topics as T
-from ddarm_description.ros_node import StartupError, run_node
+from ddarm_description.ros_node import MatchReport, StartupError, run_node
 
 from .bag import BagError, BagWriter, QosDuration, QosProfileRecord, TopicSpec, WriterOptions
 from .bag.continuity import STAMPED_TYPES, StampContinuity, per_tick_losses, stamp_ns
@@ -47,7 +46,6 @@ CLOCK_REPORT_PERIOD_S = 0.05
 """The newest written /clock is also reported this often (wall) when it changed since the last report."""
 MATCH_POLL_S = 0.05
 """Period of the check of the readers' matched publishers (what the readiness report says)."""
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class RecorderConfigError(ValueError):
@@ -157,9 +155,8 @@ class RecorderNode(Node):
         self._recorded: dict[str, Any] = {}
         self._rejected: set[str] = set()
         self._closed = False
-        self._reported: dict[str, int] | None = None
         self._continuity: dict[str, StampContinuity] = {}
-        self.pub_subscriptions = self.create_publisher(DiagnosticArray, SUBSCRIPTIONS_TOPIC, LATCHED)
+        self.matches = MatchReport(self, SUBSCRIPTIONS_TOPIC, lambda: self._recorded, MATCH_POLL_S)
         self.pub_clock = self.create_publisher(Clock, T.RECORDER_CLOCK.name, QoSProfile(depth=10))
         self._clocks = 0
         self._newest_clock: bytes | None = None
@@ -167,7 +164,6 @@ class RecorderNode(Node):
         # the last ticks of a run are reported too, not only every clock_every_ticks-th
         self.create_timer(CLOCK_REPORT_PERIOD_S, self._report_clock)
         self.create_timer(self.config.discovery_period_s, self._discover)
-        self.create_timer(MATCH_POLL_S, self._report_matches)
         self.get_logger().info(f"recording {self.config.topics_regex.pattern!r} into {self.config.bag_dir}")
         self._discover()
 
@@ -179,28 +175,13 @@ class RecorderNode(Node):
     def _discover(self) -> None:
         for topic, types in self.get_topic_names_and_types():
             if (topic in self._recorded or topic in self._rejected or not self.config.topics_regex.match(topic)
-                    or topic in (self.pub_subscriptions.topic_name, self.pub_clock.topic_name)):
+                    or topic in (self.matches.publisher.topic_name, self.pub_clock.topic_name)):
                 continue
             if len(types) != 1:
                 self._reject(topic, f"has {len(types)} types {types}; a bag topic has one")
                 continue
             self._subscribe(topic, types[0])
-        self._report_matches()
-
-    def _report_matches(self) -> None:
-        """Publish how many publishers each recorded topic's reader has matched, when that changed:
-        what a lockstep simulator waits for before tick 0 (the graph's view can show a subscription
-        seconds before a writer's samples reach it under load)."""
-        counts = {topic: sub.get_publisher_count() for topic, sub in self._recorded.items()}
-        if counts == self._reported:
-            return
-        self._reported = counts
-        msg = DiagnosticArray()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.status.append(DiagnosticStatus(level=DiagnosticStatus.OK, name=self.get_fully_qualified_name()[1:],
-                                           message=f"recording {len(counts)} topics",
-                                           values=[KeyValue(key=t, value=str(n)) for t, n in sorted(counts.items())]))
-        self.pub_subscriptions.publish(msg)
+        self.matches.update()
 
     def _reject(self, topic: str, reason: str) -> None:
         self._rejected.add(topic)

@@ -41,7 +41,7 @@ from std_msgs.msg import Float64
 
 from ddarm_description import load_arm
 from ddarm_description import topics as T
-from ddarm_description.ros_node import StartupError, ThrottledErrors, run_node
+from ddarm_description.ros_node import MatchReport, StartupError, ThrottledErrors, run_node
 from ddarm_description.ros_parameters import declare, on_change
 
 from .estimator import (
@@ -135,9 +135,13 @@ class EstimatorNode(Node):
         self._estimates_pub = self.create_publisher(JointState, T.TORQUE_ESTIMATES.name,
                                                     qos_with(DurabilityPolicy.TRANSIENT_LOCAL))
         self._status_pub = self.create_publisher(DiagnosticArray, T.ESTIMATOR_STATUS.name, qos)
-        self.create_subscription(JointState, T.JOINT_STATES.name, self._on_joint_states, qos)
         self._phase_index_cache: tuple[tuple[str, ...], list[list[int]] | None] = ((), None)
-        self.create_subscription(JointState, T.PHASE_CURRENTS.name, self._on_phase_currents, qos)
+        readers = {T.JOINT_STATES.name: self.create_subscription(JointState, T.JOINT_STATES.name,
+                                                                 self._on_joint_states, qos),
+                   T.PHASE_CURRENTS.name: self.create_subscription(JointState, T.PHASE_CURRENTS.name,
+                                                                   self._on_phase_currents, qos)}
+        # the simulator's lockstep start waits for these matches, not only for the subscriptions
+        self.matches = MatchReport(self, T.ESTIMATOR_SUBSCRIPTIONS.name, lambda: readers)
         self.create_timer(p.status_period_s, self._publish_status)
         state = "calibrated" if all(j.calibrated for j in self._joints.values()) else "UNCALIBRATED"
         self.get_logger().info(f"estimating {', '.join(p.joints)} ({state}: {self._calibration_note})")

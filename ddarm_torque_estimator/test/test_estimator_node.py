@@ -304,3 +304,26 @@ def test_node_stops_on_signal(ros_domain, listener, calibration_file, tmp_path, 
     start = time.monotonic()
     assert node.stop(sig, timeout=5.0) == 0
     assert time.monotonic() - start < 5.0
+
+
+def test_the_node_reports_its_readers_matches_for_the_lockstep_start(ros_domain, listener, calibration_file, tmp_path):
+    """/ddarm/estimator/subscriptions (latched, on change): 0 publishers matched for each sensor
+    topic while nobody publishes them, then 1 each once the test's writers exist and the node's
+    readers have matched them (what the simulator waits for before tick 0, not only the graph's
+    view of the subscriptions)."""
+    from ddarm_description.ros_node import LATCHED
+    reports = []
+    listener.node.create_subscription(
+        DiagnosticArray, "/ddarm/estimator/subscriptions",
+        lambda m: reports.append({kv.key: int(kv.value) for s in m.status for kv in s.values}), LATCHED)
+    node = start_node(ros_domain, tmp_path / "node.log", calibration_file=calibration_file, joints=JOINTS_PARAM)
+    try:
+        listener.spin_until(lambda: reports, DISCOVERY_TIMEOUT_S, "the first match report")
+        assert reports[0] == {"/ddarm/joint_states": 0, "/ddarm/phase_currents": 0}
+        writers = [listener.node.create_publisher(JointState, t, 10)
+                   for t in ("/ddarm/joint_states", "/ddarm/phase_currents")]
+        listener.spin_until(lambda: reports[-1] == {"/ddarm/joint_states": 1, "/ddarm/phase_currents": 1},
+                            DISCOVERY_TIMEOUT_S, "a report of both readers matched")
+        assert all(w.get_subscription_count() == 1 for w in writers)
+    finally:
+        assert node.stop(signal.SIGINT) == 0, node.output()
