@@ -229,7 +229,7 @@ def startup_wiring(nodes) -> dict[str, list[str]]:
 
 
 def by_name(name: str) -> Topic:
-    """The topic a concrete name (``/ddarm/joint2/phase_currents``) belongs to."""
+    """The topic a concrete name (``/ddarm/joint2/current_command``) belongs to."""
     for topic in TOPICS:
         if name in topic.names():
             return topic

@@ -11,7 +11,7 @@ configuration (instant, and the same as a slow move followed by locking).
 
 The recording holds what the simulator node publishes on those ticks, on the same topics
 (docs/INTERFACES.md), plus the current requests as a servo publishes them:
-``/ddarm/<joint>/phase_currents``, ``/ddarm/joint_states``, ``/ddarm/sim/true_joint_states``,
+``/ddarm/phase_currents``, ``/ddarm/joint_states``, ``/ddarm/sim/true_joint_states``,
 ``/ddarm/<joint>/current_command/stamped``. Stamps run on over the whole run (tick n of the
 run is stamped n · tick_ns) although the simulator is reset at every position.
 
