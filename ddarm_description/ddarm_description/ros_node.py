@@ -33,6 +33,7 @@ from collections.abc import Callable, Sequence
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -81,7 +82,6 @@ class MatchReport:
     before a writer's samples reach its reader, and a volatile reader drops what comes before."""
 
     def __init__(self, node: Node, topic: str, readers: Callable[[], dict], poll_s: float = 0.05):
-        from rclpy.clock import Clock, ClockType
         self._node, self._readers, self._reported = node, readers, None
         self.publisher = node.create_publisher(DiagnosticArray, topic, LATCHED)
         node.create_timer(poll_s, self.update, clock=Clock(clock_type=ClockType.STEADY_TIME))

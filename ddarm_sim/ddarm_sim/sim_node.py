@@ -218,12 +218,14 @@ class SimNode(Node):
         self.pub_clock.publish(self.m_clock)
         m = self.m_joints
         m.header.stamp, m.position, m.velocity = stamp, s.position_rad.tolist(), s.velocity_rad_s.tolist()
+        phases = s.phase_currents_a.tolist()
         # each servo's own current signal rides with its joint state: one message a servo waits for
-        m.effort = [current_amplitude_a(phases) for phases in s.phase_currents_a.tolist()]
+        m.effort = [current_amplitude_a(joint) for joint in phases]
         self.pub_joints.publish(m)
         c = self.m_currents
         c.header.stamp = stamp
-        c.position, c.effort = s.phase_adc_counts.astype(float).ravel().tolist(), s.phase_currents_a.ravel().tolist()
+        c.position = s.phase_adc_counts.astype(float).ravel().tolist()
+        c.effort = [i for joint in phases for i in joint]
         self.pub_currents.publish(c)
         t = self.m_truth
         t.header.stamp, t.position = stamp, s.true_position_rad.tolist()

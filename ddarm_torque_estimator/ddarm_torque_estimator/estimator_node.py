@@ -95,6 +95,23 @@ class _Joint:
     publisher: Any = None
 
 
+class NameIndex:
+    """Where each wanted name sits in a message's ``name`` list (None: one is missing), kept for the
+    last list seen: every tick's message carries the same names."""
+
+    def __init__(self, wanted) -> None:
+        self.wanted = tuple(wanted)
+        self._names: tuple[str, ...] | None = None
+        self._index: list[int] | None = None
+
+    def __call__(self, names) -> list[int] | None:
+        names = tuple(names)
+        if names != self._names:
+            self._names = names
+            self._index = [names.index(n) for n in self.wanted] if set(self.wanted) <= set(names) else None
+        return self._index
+
+
 class EstimatorNode(Node):
     """Stamp matching, estimation and publication; see the module docstring for the policies."""
 
@@ -122,7 +139,8 @@ class EstimatorNode(Node):
                               reliability=ReliabilityPolicy.RELIABLE, durability=durability)
         qos = qos_with(DurabilityPolicy.VOLATILE)
         self._matcher = StampMatcher((JOINT_STATES_KEY,) + p.joints, p.match_window)
-        self._index_cache: tuple[tuple[str, ...], list[int] | None] = ((), None)
+        self._joint_index = NameIndex(p.joints)
+        self._phase_index = NameIndex([n for j in p.joints for n in T.phase_names(j)])
         self._malformed = 0
         self._published = 0
         self._period = {"malformed": 0, "dropped": 0, "busy_s": 0.0, "max_s": 0.0, "count": 0}
@@ -135,7 +153,6 @@ class EstimatorNode(Node):
         self._estimates_pub = self.create_publisher(JointState, T.TORQUE_ESTIMATES.name,
                                                     qos_with(DurabilityPolicy.TRANSIENT_LOCAL))
         self._status_pub = self.create_publisher(DiagnosticArray, T.ESTIMATOR_STATUS.name, qos)
-        self._phase_index_cache: tuple[tuple[str, ...], list[list[int]] | None] = ((), None)
         readers = {T.JOINT_STATES.name: self.create_subscription(JointState, T.JOINT_STATES.name,
                                                                  self._on_joint_states, qos),
                    T.PHASE_CURRENTS.name: self.create_subscription(JointState, T.PHASE_CURRENTS.name,
@@ -200,14 +217,9 @@ class EstimatorNode(Node):
 
     # ------------------------------------------------------------------ input
     def _on_joint_states(self, msg: JointState) -> None:
-        names = tuple(msg.name)
-        cached, index = self._index_cache
-        if names != cached:
-            index = ([names.index(j) for j in self.params.joints]
-                     if all(j in names for j in self.params.joints) else None)
-            self._index_cache = (names, index)
-        if index is None or len(msg.position) != len(names):
-            self._malformed_input(T.JOINT_STATES.name, f"names {list(names)} with {len(msg.position)} positions; "
+        index = self._joint_index(msg.name)
+        if index is None or len(msg.position) != len(msg.name):
+            self._malformed_input(T.JOINT_STATES.name, f"names {list(msg.name)} with {len(msg.position)} positions; "
                                   f"need every joint of {list(self.params.joints)} with a position")
             return
         position = msg.position
@@ -215,21 +227,15 @@ class EstimatorNode(Node):
 
     def _on_phase_currents(self, msg: JointState) -> None:
         """Every joint's ADC counts of one tick, in one message: each estimated joint's three, by name."""
-        names = tuple(msg.name)
-        cached, index = self._phase_index_cache
-        if names != cached:
-            wanted = [T.phase_names(j) for j in self.params.joints]
-            index = ([[names.index(n) for n in phases] for phases in wanted]
-                     if all(n in names for phases in wanted for n in phases) else None)
-            self._phase_index_cache = (names, index)
-        if index is None or len(msg.position) != len(names):
-            self._malformed_input(T.PHASE_CURRENTS.name, f"names {list(names)} with {len(msg.position)} ADC counts "
-                                  f"in position; need <joint>/phase_a, _b, _c of every joint of "
+        index = self._phase_index(msg.name)
+        if index is None or len(msg.position) != len(msg.name):
+            self._malformed_input(T.PHASE_CURRENTS.name, f"names {list(msg.name)} with {len(msg.position)} ADC "
+                                  f"counts in position; need <joint>/phase_a, _b, _c of every joint of "
                                   f"{list(self.params.joints)}, one count each")
             return
         counts = msg.position
-        for joint, phases in zip(self.params.joints, index):
-            self._offer(joint, msg, [counts[i] for i in phases])
+        for j, joint in enumerate(self.params.joints):
+            self._offer(joint, msg, [counts[i] for i in index[3 * j:3 * j + 3]])
 
     def _malformed_input(self, topic: str, text: str) -> None:
         self._malformed += 1

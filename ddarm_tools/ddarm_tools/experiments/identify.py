@@ -86,6 +86,14 @@ class FitError(RuntimeError):
     pass
 
 
+def _check_row(target: float, start: float, bounds: tuple[float, float]) -> None:
+    if not (target > 0.0 and math.isfinite(target)):
+        raise FitError(f"target must be a positive finite number, got {target}")
+    lo, hi = bounds
+    if not (0.0 < lo <= start <= hi):
+        raise FitError(f"start {start} must lie within the bounds {bounds} (> 0)")
+
+
 def fit_scalar(measure: Callable[[float], float], target: float, start: float, exponent: float,
                bounds: tuple[float, float], tolerance: float = 0.02, max_runs: int = 6) -> FitResult:
     """Find ``value`` with ``measure(value)`` within ``tolerance`` (relative) of ``target``.
@@ -95,11 +103,8 @@ def fit_scalar(measure: Callable[[float], float], target: float, start: float, e
     ``exponent`` and within 0.2-5 times it, so one noisy run cannot send the step the wrong way).
     ``value`` stays within ``bounds``; a value pinned at a bound with the row still outside the
     tolerance ends the fit unconverged."""
-    if not (target > 0.0 and math.isfinite(target)):
-        raise FitError(f"target must be a positive finite number, got {target}")
+    _check_row(target, start, bounds)
     lo, hi = bounds
-    if not (0.0 < lo <= start <= hi):
-        raise FitError(f"start {start} must lie within the bounds {bounds} (> 0)")
     history: list[tuple[float, float]] = []
     value, slope = start, exponent
     for _ in range(max_runs):
@@ -138,16 +143,14 @@ def fit_vector(measure: Callable[[list[float]], list[float]], targets: list[floa
     n = len(targets)
     if not (len(start) == len(bounds) == len(jacobian) == n and all(len(row) == n for row in jacobian)):
         raise FitError(f"{n} rows need {n} start values, bounds and a {n}x{n} Jacobian")
-    for target, value, (lo, hi) in zip(targets, start, bounds):
-        if not (target > 0.0 and math.isfinite(target)):
-            raise FitError(f"target must be a positive finite number, got {target}")
-        if not (0.0 < lo <= value <= hi):
-            raise FitError(f"start {value} must lie within the bounds {(lo, hi)} (> 0)")
+    for target, value, row_bounds in zip(targets, start, bounds):
+        _check_row(target, value, row_bounds)
     declared = np.array(jacobian, dtype=float)
     if abs(np.linalg.det(declared)) < 1e-9:
         raise FitError("the declared Jacobian is singular: the rows cannot fix these values together")
     log_lo, log_hi = np.log([b[0] for b in bounds]), np.log([b[1] for b in bounds])
-    log_targets = np.log(targets)
+    target = np.array(targets, dtype=float)
+    log_targets = np.log(target)
     x = np.log(start)
     j = declared.copy()
     history: list[tuple[np.ndarray, np.ndarray]] = []
@@ -164,7 +167,7 @@ def fit_vector(measure: Callable[[list[float]], list[float]], targets: list[floa
             if abs(np.linalg.det(j)) < 1e-6:
                 j = declared.copy()
         history.append((x.copy(), measured))
-        if np.all(np.abs(measured / np.exp(log_targets) - 1.0) <= tolerance):
+        if np.all(np.abs(measured / target - 1.0) <= tolerance):
             break
         step = np.clip(-np.linalg.solve(j, r), -math.log(3.0), math.log(3.0))
         new = np.clip(x + step, log_lo, log_hi)
@@ -172,7 +175,7 @@ def fit_vector(measure: Callable[[list[float]], list[float]], targets: list[floa
             break                                   # pinned at the bounds
         x = new
     best_x, best_m = min(history, key=lambda h: float(np.max(np.abs(np.log(h[1]) - log_targets))))
-    converged = bool(np.all(np.abs(best_m / np.exp(log_targets) - 1.0) <= tolerance))
+    converged = bool(np.all(np.abs(best_m / target - 1.0) <= tolerance))
     return [FitResult(float(np.exp(best_x[i])), float(best_m[i]), float(targets[i]), converged,
                       [(float(np.exp(hx[i])), float(hm[i])) for hx, hm in history]) for i in range(n)]
 
@@ -293,7 +296,8 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
             raise FitError(f"{u.name}: row {u.row} is declared {role.role if role else 'nowhere'} in "
                            f"thesis_roles.yaml, not fit: it cannot fix a parameter")
     base = yaml.safe_load(resolve_arm_path(base_name).read_text())
-    earlier_records = (base.get("provenance") or {}).get("unknowns", {})
+    earlier = base.get("provenance") or {}
+    earlier_records = earlier.get("unknowns", {})
     # a candidate is a file, so the runner finds no shipped calibration for it: its estimator gets
     # the base set's (the ADC-gain fit's own run calibrates; its row does not use the file)
     base_calibration = calibration_of(str(base.get("name", base_name)))
@@ -322,8 +326,8 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
             return rows
 
         # an identified base starts each unknown from its fitted value (a refit confirms it in one run)
-        start = [earlier_records.get(u.name, {}).get("value", 1.0) if earlier_records.get(u.name, {}).get(
-            "converged") else 1.0 for u in group]
+        records = [earlier_records.get(u.name, {}) for u in group]
+        start = [r["value"] if r.get("converged") else 1.0 for r in records]
         targets = [seeds[u.row] for u in group]
         if isinstance(fit, Coupled):
             results = fit_vector(measure, targets, start, [list(r) for r in fit.jacobian],
@@ -346,7 +350,6 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
                 f"{'' if result.converged else ' (NOT within the tolerance)'}")
     data = candidate_set(base, values, name)
     # refitting some unknowns of an identified set keeps the record of the others
-    earlier = base.get("provenance") or {}
     if not earlier:
         data["description"] = (f"{base.get('description', base_name)}, with the servo loops and sensors fitted "
                                f"to the thesis's fit rows by `ddarm_tools identify` (provenance below)")

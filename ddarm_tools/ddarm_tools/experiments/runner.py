@@ -201,7 +201,8 @@ ARM_AWARE_TOOLS = {("ddarm_tools", "calibrate")}
 def calibration_of(arm: str) -> dict[str, str]:
     """The estimator's shipped calibration for a shipped arm set (calibration_<arm>.yaml), if any;
     else nothing (the node's default, made on mit_3dof: its gains are relative to the sensors'
-    nominal gain, so they hold on a set with other sensor gains)."""
+    nominal gain, so they nearly hold on a set with other sensor gains; `identify` gives its
+    candidate sets, which are files, the base set's calibration for that reason)."""
     from ddarm_torque_estimator.estimator_node import resolve_calibration_path
     name = f"calibration_{arm}.yaml"
     return {"calibration_file": name} if os.sep not in arm and resolve_calibration_path(name).exists() else {}
