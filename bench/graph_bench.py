@@ -4,7 +4,10 @@
 2. ``graph_full_separate``: simulator, three servos, estimator, commander and recorder, each its
    own process (scripts/bringup.sh), lockstep, 1 kHz control, default physics, the commander's
    sine on every joint (the arm moving): real-time factor and the simulator's tick percentiles;
-3. ``graph_full_composed``: the same nodes in one process (``DDARM_COMPOSED=1``, composed_graph);
+3. ``graph_full_composed``: the same nodes in one process (``DDARM_COMPOSED=1``, composed_graph),
+   their messages to each other delivered in the process (ddarm_tools.intra_process); and
+   ``graph_full_composed_dds``: the same with ``DDARM_INTRA_PROCESS=0`` (every message through DDS),
+   run right after it;
 4. ``graph_full_separate_loaded_ratio``: (2) with one core kept busy by a CPU hog this benchmark
    starts, divided by (2) unloaded;
 5. ``graph_full_realtime``: (2) in real-time mode (``mode:=realtime``): the share of ticks whose
@@ -83,12 +86,13 @@ def ping_pong(round_trips: int) -> dict[str, float]:
         echo.wait()
 
 
-def graph_run(sim_seconds: float, composed: bool = False, hog: bool = False, realtime: bool = False) -> dict:
+def graph_run(sim_seconds: float, composed: bool = False, hog: bool = False, realtime: bool = False,
+              intra_process: bool = True) -> dict:
     """One full graph run via scripts/bringup.sh; the figures from the simulator's log."""
     run_dir = Path(tempfile.mkdtemp(prefix="ddarm_graph_bench_"))
     sim_args = f"-p duration_s:={sim_seconds}" + (" -p mode:=realtime" if realtime else "")
     env = dict(os.environ, DDARM_RUN_DIR=str(run_dir), DDARM_SIM_ARGS=sim_args, DDARM_COMMANDER_ARGS=SINE,
-               DDARM_COMPOSED="1" if composed else "0")
+               DDARM_COMPOSED="1" if composed else "0", DDARM_INTRA_PROCESS="1" if intra_process else "0")
     log = run_dir / ("graph.log" if composed else "sim.log")
     hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"])] if hog else []
     try:
@@ -131,6 +135,9 @@ def main() -> int:
     composed = graph_run(args.sim_seconds, composed=True)
     print(f"graph_full_composed_real_time_factor: {composed['rtf']:.3f} x")
     print(f"graph_full_composed_tick_wall_p50: {composed['p50']:.3f} ms")
+    dds = graph_run(args.sim_seconds, composed=True, intra_process=False)
+    print(f"graph_full_composed_dds_real_time_factor: {dds['rtf']:.3f} x (every message through DDS)")
+    print(f"graph_full_composed_intra_process_gain: {composed['rtf'] / dds['rtf']:.3f} ratio")
     loaded = graph_run(args.sim_seconds, hog=True)
     print(f"graph_full_separate_loaded_real_time_factor: {loaded['rtf']:.3f} x (one CPU hog)")
     print(f"graph_full_separate_loaded_ratio: {loaded['rtf'] / separate['rtf']:.3f} ratio")

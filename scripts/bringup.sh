@@ -9,7 +9,8 @@
 # ROS parameters per node: DDARM_SIM_ARGS, DDARM_SERVO_ARGS, DDARM_COMMANDER_ARGS, DDARM_RECORDER_ARGS
 # (words of "-p name:=value" pairs; a mode in DDARM_SERVO_ARGS wins over DDARM_SERVO_MODE).
 # DDARM_COMPOSED=1: every node in one process (ddarm_tools composed_graph, one executor, as a ROS 2
-# component container hosts nodes), with the same parameters; its log and PID are graph.log/graph.pid. DDARM_RECORD=0 / DDARM_ESTIMATOR=0 leave the recorder / estimator out. DDARM_READY_TIMEOUT_S
+# component container hosts nodes), with the same parameters; its log and PID are graph.log/graph.pid;
+# its nodes exchange messages in the process (DDARM_INTRA_PROCESS=0: through DDS, as between processes). DDARM_RECORD=0 / DDARM_ESTIMATOR=0 leave the recorder / estimator out. DDARM_READY_TIMEOUT_S
 # (default 60). Stop with scripts/stop.sh (same DDARM_RUN_DIR).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -26,6 +27,7 @@ if [ "${DDARM_COMPOSED:-0}" = 1 ]; then
   flags=(--joints ${DDARM_JOINTS:-joint1 joint2 joint3})
   [ "${DDARM_RECORD:-1}" = 1 ] || flags+=(--no-recorder)
   [ "${DDARM_ESTIMATOR:-1}" = 1 ] || flags+=(--no-estimator)
+  [ "${DDARM_INTRA_PROCESS:-1}" = 1 ] || flags+=(--no-intra-process)
   "$root/install/ddarm_tools/lib/ddarm_tools/composed_graph" "${flags[@]}" --ros-args --params-file "$params" \
     > "$DDARM_RUN_DIR/graph.log" 2>&1 &
   echo $! > "$DDARM_RUN_DIR/graph.pid"

@@ -153,10 +153,12 @@ def spin_until_stopped(node: Node, executor: EventsExecutor, stop: Stop) -> None
 
 def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None, *, logger_name: str = "ddarm",
              loop: Loop = spin_until_stopped, exit_budget_s: float = EXIT_BUDGET_S,
-             before_teardown: Callable[[], None] | None = None) -> int:
+             before_teardown: Callable[[], None] | None = None,
+             make_executor: Callable[[], object] = EventsExecutor) -> int:
     """The process main of every ddarm node (module docstring: the shutdown policy); the process
     ends here. ``before_teardown`` destroys what else the process made (the composed graph's other
-    nodes), after the executor has let go of them."""
+    nodes), after the executor has let go of them; ``make_executor`` builds the executor (the composed
+    graph's dispatches its intra-process deliveries too)."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = Stop()
 
@@ -172,7 +174,7 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None, *
     status = 0
     try:
         node = make_node()
-        executor = EventsExecutor()
+        executor = make_executor()
         executor.add_node(node)
         loop(node, executor, stop)
     except StartupError as exc:
