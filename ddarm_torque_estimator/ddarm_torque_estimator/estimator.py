@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -140,29 +140,76 @@ def torque_weights(electrical_angle_rad: np.ndarray) -> np.ndarray:
 
 def ripple_factor(ripple: tuple[RippleHarmonic, ...], rotor_angle_rad: np.ndarray) -> np.ndarray:
     """1 + Σ a cos(n θ + ψ) (dimensionless)."""
-    theta = np.asarray(rotor_angle_rad, dtype=float)
+    return _ripple_sum(_ripple_arrays([ripple]), np.asarray(rotor_angle_rad, dtype=float), 0)
+
+
+RippleArrays = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""Amplitudes, harmonic numbers per revolution and phases (rad) of the joints' ripple harmonics,
+shape (joints, harmonics), zero-padded to the joint with the most."""
+
+
+def _ripple_arrays(ripples: Sequence[tuple[RippleHarmonic, ...]]) -> RippleArrays:
+    count = max((len(r) for r in ripples), default=0)
+    out = np.zeros((3, len(ripples), count))
+    for j, ripple in enumerate(ripples):
+        for k, h in enumerate(ripple):
+            out[:, j, k] = h.amplitude, h.per_revolution, h.phase_rad
+    return out[0], out[1], out[2]
+
+
+def _ripple_sum(arrays: RippleArrays, theta: np.ndarray, joint: int | slice) -> np.ndarray:
+    """1 + Σ a cos(n θ + ψ) of the joints ``joint`` (an index: one joint's; a slice: θ's last axis is
+    the joints'), harmonic by harmonic in order (a padded harmonic adds exactly 0)."""
+    amplitude, per_revolution, phase = (a[joint] for a in arrays)
     out = np.ones_like(theta)
-    for h in ripple:
-        out = out + h.amplitude * np.cos(h.per_revolution * theta + h.phase_rad)
+    for k in range(amplitude.shape[-1]):
+        out = out + amplitude[..., k] * np.cos(per_revolution[..., k] * theta + phase[..., k])
     return out
 
 
 class TorqueEstimator:
-    """Vectorised torque estimate for one joint: any sample shape, one call."""
+    """Vectorised torque estimate for one joint, or for several joints at once (``stacked``): any
+    sample shape, one call."""
 
-    def __init__(self, calibration: Calibration, sensors: SensorSpec, *,
+    def __init__(self, calibration: Calibration | Sequence[Calibration], sensors: SensorSpec, *,
                  flow_correction: bool = True, ripple_compensation: bool = True):
         """``flow_correction=False`` reproduces the App. B listing, which omits (A.i) (SOURCES §3B-10);
-        ``ripple_compensation=False`` is the "without correction" estimate of fig. 7-8."""
-        self.calibration = calibration
+        ``ripple_compensation=False`` is the "without correction" estimate of fig. 7-8. A sequence of
+        calibrations makes one estimator of those joints: its samples have a joint axis (the last of
+        the rotor angle's, the one before the phases' of the counts), in the sequence's order, and
+        each joint's result is bit for bit what its own estimator gives."""
+        stacked = not isinstance(calibration, Calibration)
+        calibrations = tuple(calibration) if stacked else (calibration,)
+        self.calibrations = calibrations
+        self.calibration = calibrations[0] if not stacked else None
+        """The one joint's calibration (None when stacked: see ``calibrations``)."""
         self.sensors = sensors
         self.flow_correction = flow_correction
         self.ripple_compensation = ripple_compensation
-        c = calibration
+        self._joint: int | slice = slice(None) if stacked else 0
+
+        def per_joint(values) -> np.ndarray:
+            return np.asarray(values)[self._joint]
         # Per-phase amperes per volt after offset removal, folded once so a sample costs one multiply.
-        self._amps_per_v = np.asarray(c.gain_corrections) / sensors.current_sense_v_per_a
-        self._offsets_v = np.asarray(c.offsets_v)
+        self._amps_per_v = per_joint([np.asarray(c.gain_corrections) / sensors.current_sense_v_per_a
+                                      for c in calibrations])
+        self._offsets_v = per_joint([c.offsets_v for c in calibrations])
+        self._angle_gain = per_joint([c.phase_order * c.pole_pairs for c in calibrations])
+        self._angle_offset_rad = per_joint([c.commutation_offset_rad for c in calibrations])
+        self._kt_positive = per_joint([c.kt_positive_nm_per_a for c in calibrations])
+        self._kt_negative = per_joint([c.kt_negative_nm_per_a for c in calibrations])
+        self._residual_threshold_a = per_joint([c.residual_threshold_a for c in calibrations])
+        self._ripple = _ripple_arrays([c.ripple for c in calibrations])
+        self._names = ", ".join(c.joint for c in calibrations)
         self._full_scale = (1 << sensors.adc_bits) - 1
+
+    @classmethod
+    def stacked(cls, estimators: Sequence[TorqueEstimator]) -> TorqueEstimator:
+        """One estimator for the joints of ``estimators`` (single-joint ones sharing their sensors
+        and options), in their order."""
+        first = estimators[0]
+        return cls([e.calibration for e in estimators], first.sensors, flow_correction=first.flow_correction,
+                   ripple_compensation=first.ripple_compensation)
 
     def volts(self, adc_counts: np.ndarray) -> np.ndarray:
         """App. B conversion V = (N - 2048)/204.8, shape (..., 3)."""
@@ -174,21 +221,21 @@ class TorqueEstimator:
         return (self.volts(adc_counts) - self._offsets_v) * self._amps_per_v
 
     def electrical_angle_rad(self, rotor_angle_rad: np.ndarray) -> np.ndarray:
-        c = self.calibration
-        return c.phase_order * c.pole_pairs * np.asarray(rotor_angle_rad, dtype=float) + c.commutation_offset_rad
+        return self._angle_gain * np.asarray(rotor_angle_rad, dtype=float) + self._angle_offset_rad
 
     def estimate(self, adc_counts: np.ndarray, rotor_angle_rad: np.ndarray) -> Estimate:
         """Torque (Nm) from ADC counts (..., 3) and the rotor angle (...) in rad."""
         counts = np.asarray(adc_counts, dtype=float)
         theta = np.asarray(rotor_angle_rad, dtype=float)
-        if counts.shape[-1:] != (3,) or counts.shape[:-1] != theta.shape:
-            raise ValueError(f"adc_counts must have shape (..., 3) matching rotor angle {theta.shape}, "
+        if counts.shape[-1:] != (3,) or counts.shape[:-1] != theta.shape or (
+                isinstance(self._joint, slice) and theta.shape[-1:] != (len(self.calibrations),)):
+            raise ValueError(f"adc_counts must have shape (..., 3) matching rotor angle {theta.shape}"
+                             f"{' whose last axis is the joints' if isinstance(self._joint, slice) else ''}, "
                              f"got {counts.shape}")
-        c = self.calibration
         bad = ~(np.isfinite(counts).all(axis=-1) & np.isfinite(theta))
         if bad.any():
             LOG.error("torque estimator %s: %d of %d samples have non-finite currents or angle; "
-                      "returned as 0 Nm, flagged", c.joint, int(bad.sum()), bad.size)
+                      "returned as 0 Nm, flagged", self._names, int(bad.sum()), bad.size)
             counts = np.where(bad[..., None], float(self.sensors.adc_zero_count), counts)
             theta = np.where(bad, 0.0, theta)
         saturated = ((counts <= 0.0) | (counts >= self._full_scale)).any(axis=-1)
@@ -196,12 +243,12 @@ class TorqueEstimator:
         residual = raw.sum(axis=-1)
         currents = flow_correct(raw) if self.flow_correction else raw
         s = np.einsum("...p,...p->...", currents, torque_weights(self.electrical_angle_rad(theta)))
-        kt = np.where(s >= 0.0, c.kt_positive_nm_per_a, c.kt_negative_nm_per_a)
+        kt = np.where(s >= 0.0, self._kt_positive, self._kt_negative)
         torque = kt / THREE_PHASE_FACTOR * s
         if self.ripple_compensation:
-            torque = torque * ripple_factor(c.ripple, theta)
+            torque = torque * _ripple_sum(self._ripple, theta, self._joint)
         fault = (np.where(bad, FAULT_NONFINITE, 0)
-                 | np.where(~bad & (np.abs(residual) > c.residual_threshold_a), FAULT_RESIDUAL, 0)
+                 | np.where(~bad & (np.abs(residual) > self._residual_threshold_a), FAULT_RESIDUAL, 0)
                  | np.where(~bad & saturated, FAULT_SATURATED, 0)).astype(np.uint8)
         torque = np.where(bad, 0.0, torque)
         currents = np.where(bad[..., None], 0.0, currents)

@@ -132,6 +132,7 @@ class EstimatorNode(Node):
                                   faults={name: 0 for _, name in FAULT_NAMES},
                                   persistence=ResidualPersistence(p.residual_persistence_samples))
                        for j in p.joints}
+        self._stack()
         on_change(self, lambda: self.params, self._apply)
 
         def qos_with(durability: DurabilityPolicy) -> QoSProfile:
@@ -198,6 +199,10 @@ class EstimatorNode(Node):
         return TorqueEstimator(cal, self._sensors, flow_correction=p.flow_correction,
                                ripple_compensation=p.ripple_compensation)
 
+    def _stack(self) -> None:
+        # every joint of a tick in one call: on three joints numpy's per-call cost is most of an estimate
+        self._stacked = TorqueEstimator.stacked([j.estimator for j in self._joints.values()])
+
     def _apply(self, new: EstimatorParameters) -> str | None:
         """A parameter change: reload the file if it changed and rebuild every estimator, or refuse
         with the reason (the node then keeps its current calibration)."""
@@ -211,6 +216,7 @@ class EstimatorNode(Node):
         for j, state in self._joints.items():
             cal, ok = loaded[j]
             state.estimator, state.calibrated = self._estimator(cal, new), ok
+        self._stack()
         self._loaded, self._calibration_note, self.params = loaded, note, new
         self.get_logger().info(f"parameters applied; calibration {note}")
         return None
@@ -268,10 +274,12 @@ class EstimatorNode(Node):
         monitor = stamp_ns >= self._next_monitor_ns or stamp_ns < self._next_monitor_ns - monitor_ns
         if monitor:
             self._next_monitor_ns = stamp_ns + monitor_ns
+        est = self._stacked.estimate(np.array([sample[name] for name in self._joints], dtype=float),
+                                     np.array(angles, dtype=float))
+        faults, residuals, torques = est.fault.tolist(), est.residual_a.tolist(), est.torque_nm.tolist()
         for k, (name, joint) in enumerate(self._joints.items()):
-            est = joint.estimator.estimate(np.asarray(sample[name], dtype=float), np.asarray(angles[k]))
-            fault = joint.persistence.confirm(int(est.fault))
-            residual = float(est.residual_a)
+            fault = joint.persistence.confirm(faults[k])
+            residual = residuals[k]
             joint.last_residual_a = residual
             joint.period_max_residual_a = max(joint.period_max_residual_a, abs(residual))
             if fault:
@@ -287,7 +295,7 @@ class EstimatorNode(Node):
             else:
                 joint.holding = False
                 joint.held_in_a_row = 0
-                joint.last_good_nm = float(est.torque_nm)
+                joint.last_good_nm = torques[k]
             value = joint.last_good_nm
             efforts.append(value)
             if monitor:

@@ -141,6 +141,36 @@ def test_block_equals_per_sample_and_any_shape(chain, sensors):
         est.estimate(counts, theta[:-1])
 
 
+def test_a_stacked_estimator_gives_each_joint_its_own_estimators_result_bit_for_bit(chain, sensors):
+    """The estimator node's one call a tick for every joint: joints with different calibrations
+    (ripple harmonics of different counts, Kt, order, offset, threshold), a non-finite and a
+    saturated sample among them, and a block of ticks."""
+    rng = np.random.default_rng(6)
+    base = matched_calibration(chain)
+    calibrations = [
+        base.with_changes(joint="joint1"),
+        base.with_changes(joint="joint2", ripple=(), kt_negative_nm_per_a=base.kt_negative_nm_per_a * 1.1),
+        base.with_changes(joint="joint3", phase_order=-base.phase_order, commutation_offset_rad=0.4,
+                          ripple=base.ripple[:1], residual_threshold_a=0.01)]
+    singles = [TorqueEstimator(c, sensors) for c in calibrations]
+    stacked = TorqueEstimator.stacked(singles)
+    theta = rng.uniform(0, 2 * math.pi, (50, 3))
+    counts = np.stack([chain.adc(chain.phase_currents(rng.uniform(-60, 60, 50), theta[:, j]), rng)
+                       for j in range(3)], axis=1)
+    counts[7, 1, 2] = np.nan
+    counts[9, 2, 0] = 0.0
+    block = stacked.estimate(counts, theta)
+    for j, single in enumerate(singles):
+        own = single.estimate(counts[:, j], theta[:, j])
+        for field in ("torque_nm", "currents_a", "residual_a", "fault"):
+            np.testing.assert_array_equal(getattr(block, field)[:, j], getattr(own, field), err_msg=field)
+    tick = stacked.estimate(counts[3], theta[3])                 # one tick: (3 joints, 3 phases)
+    np.testing.assert_array_equal(tick.torque_nm, block.torque_nm[3])
+    assert block.fault[7, 1] & FAULT_NONFINITE and block.fault[9, 2] & FAULT_SATURATED
+    with pytest.raises(ValueError, match="joints"):
+        stacked.estimate(counts[:, :2], theta[:, :2])
+
+
 # --- bad input and health ------------------------------------------------------------------------------
 
 def test_nan_input_is_flagged_logged_and_never_published(chain, sensors, caplog):
