@@ -1,9 +1,9 @@
 """Intra-process delivery for the composed graph, as rclcpp's ``use_intra_process_comms`` gives a
 component container (rclpy has none): a message published by one node of the process reaches the
 process's other subscribers through a queue dispatched by the executor's ``spin_once``, without
-DDS or rclpy's take path. It is serialised once when published (a snapshot: ddarm's publishers
-reuse their message objects) and made into one message that all the local readers share; a raw
-reader (the recorder) gets the bytes.
+DDS or rclpy's take path. It is copied once when published (a ``snapshot``: ddarm's publishers
+reuse their message objects), the copy shared by all the local readers; a raw reader (the recorder)
+gets it serialised, once.
 
 What stays as it was:
 - every publisher and subscription is still a DDS endpoint: the graph (``ros2 topic info``, the
@@ -15,7 +15,7 @@ What stays as it was:
   DDS, decided at each publish from the matched readers' count;
 - a latched publisher (transient local, keep-last 1: on-change values such as ``commander/done``)
   always publishes through DDS, so a late reader in any process gets the current value; a
-  transient-local history (the per-tick stamped inputs, keep-last 100) is kept, serialised, and
+  transient-local history (the per-tick stamped inputs, keep-last 100) is kept, as snapshots, and
   given to the process's readers that match late, as DDS gives it (a reader in another process that
   matches while the topic is delivered in the process gets the messages from its match on);
 - a local reader gets a message only if DDS would have matched it (``qos_check_compatible``).
@@ -25,16 +25,58 @@ contract for a subscription callback; none of ddarm's does).
 """
 from __future__ import annotations
 
+import array
+import math
 import time
 from collections import deque
 from typing import Any
 
+import numpy as np
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, QoSCompatibility, qos_check_compatible
 from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.subscription import Subscription
+
+_PLANS: dict[type, list[tuple[str, str]]] = {}
+
+
+def _is_message(value: Any) -> bool:
+    return hasattr(type(value), "get_fields_and_field_types")
+
+
+def snapshot(msg: Any) -> Any:
+    """A copy of a ROS message that shares nothing mutable with it, slot by slot (rosidl_generator_py
+    keeps every field in a ``_<field>`` slot, behind a validating property the copy needn't pass
+    through again): nested messages copied the same way, primitive arrays (``array.array``, numpy
+    for fixed sizes) copied, sequences of messages element by element. 5 µs for a JointState of
+    three joints against 12 µs to deserialise it (and 5 µs more to serialise it first)."""
+    cls = type(msg)
+    plan = _PLANS.get(cls)
+    if plan is None:
+        prototype = cls()
+        plan = []
+        for slot in cls.__slots__:
+            value = getattr(prototype, slot)
+            kind = ("message" if _is_message(value) else "array" if isinstance(value, array.array)
+                    else "ndarray" if isinstance(value, np.ndarray) else "list" if isinstance(value, list)
+                    else "value")
+            plan.append((slot, kind))
+        _PLANS[cls] = plan
+    copy = cls.__new__(cls)
+    for slot, kind in plan:
+        value = getattr(msg, slot)
+        if kind == "message":
+            value = snapshot(value)
+        elif kind == "array":
+            value = array.array(value.typecode, value)
+        elif kind == "ndarray":
+            value = value.copy()
+        elif kind == "list":
+            value = [snapshot(v) if _is_message(v) else v for v in value]
+        setattr(copy, slot, value)
+    return copy
 
 
 class IntraProcessBus:
@@ -65,16 +107,17 @@ class IntraProcessBus:
                 if s.msg_type is publisher.msg_type
                 and qos_check_compatible(publisher.qos_profile, s.qos_profile)[0] != QoSCompatibility.ERROR]
 
-    def enqueue(self, readers: list[Subscription], data: bytes, msg_type: type) -> None:
-        """Queue a serialised message for ``readers``: the bytes to raw readers (the recorder), one
-        message made from them to all the others."""
-        msg = None
+    def enqueue(self, readers: list[Subscription], msg: Any, msg_type: type) -> None:
+        """Queue a message nobody else holds (a ``snapshot``), or serialised bytes, for ``readers``:
+        bytes to the raw readers (the recorder), a message to the others, each made once."""
+        data, obj = (msg, None) if isinstance(msg, bytes) else (None, msg)
         for sub in readers:
             if sub.raw:
+                data = serialize_message(obj) if data is None else data
                 self._queue.append((sub, data))
             else:
-                msg = deserialize_message(data, msg_type) if msg is None else msg
-                self._queue.append((sub, msg))
+                obj = deserialize_message(data, msg_type) if obj is None else obj
+                self._queue.append((sub, obj))
 
     def dispatch(self) -> int:
         """Run every queued delivery, those queued by the callbacks themselves included; the count."""
@@ -102,7 +145,8 @@ class IntraProcessPublisher(Publisher):
     bus: IntraProcessBus | None = None
     _version = -1
     _local: list[Subscription] = []
-    _history: deque[bytes] | None = None
+    _history: deque | None = None
+    """A transient-local writer's last ``depth`` messages (snapshots or bytes), for late local readers."""
 
     def join(self, bus: IntraProcessBus) -> None:
         qos = self.qos_profile
@@ -133,10 +177,10 @@ class IntraProcessPublisher(Publisher):
             return
         # a snapshot: the publisher may change its message object before the queue is dispatched
         # (the commander sends two references from one object in one callback)
-        data = msg if raw else serialize_message(msg)
+        held = msg if raw else snapshot(msg)
         if self._history is not None:
-            self._history.append(data)
-        bus.enqueue(self._local, data, self.msg_type)
+            self._history.append(held)
+        bus.enqueue(self._local, held, self.msg_type)
 
     def _match(self, bus: IntraProcessBus) -> None:
         before = self._local
@@ -144,8 +188,8 @@ class IntraProcessPublisher(Publisher):
         late = [s for s in self._local if s not in before]
         if late and self._history:
             # a transient-local writer's history, as DDS gives it to a reader matched late
-            for data in self._history:
-                bus.enqueue(late, data, self.msg_type)
+            for held in self._history:
+                bus.enqueue(late, held, self.msg_type)
 
 
 def intra_process_class(node_class: type[Node], bus: IntraProcessBus) -> type[Node]:
@@ -171,19 +215,32 @@ def intra_process_class(node_class: type[Node], bus: IntraProcessBus) -> type[No
     return IntraProcess
 
 
+DDS_POLL_S = 0.002
+"""While local deliveries keep coming, DDS (timers, services, other processes' messages) is polled
+at most this often (wall time): rclpy's EventsExecutor.spin_once costs about 14 µs per node hosted
+even when there is nothing to do (95 µs for seven nodes, measured with rclpy 7.1.6), more than the
+rest of a tick's dispatch."""
+
+
 class IntraProcessExecutor:
     """An EventsExecutor (rclpy's is a native object, not a class to derive from) whose
-    ``spin_once`` also dispatches the bus: local deliveries first, then DDS events (without blocking
-    when there was local work), then what those callbacks queued. The queue is empty whenever
+    ``spin_once`` also dispatches the bus: local deliveries first; DDS events then only if there was
+    no local work (waiting up to ``timeout_sec`` as usual) or ``DDS_POLL_S`` has passed since DDS was
+    last polled (without waiting); then what those callbacks queued. The queue is empty whenever
     ``spin_once`` returns. Everything else is the wrapped executor's."""
 
     def __init__(self, bus: IntraProcessBus, context=None) -> None:
         self.bus = bus
         self.executor = EventsExecutor(context=context)
+        self._polled = -math.inf
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
-        dispatched = self.bus.dispatch()
-        self.executor.spin_once(timeout_sec=0.0 if dispatched else timeout_sec)
+        if self.bus.dispatch():
+            if time.monotonic() - self._polled < DDS_POLL_S:
+                return
+            timeout_sec = 0.0
+        self.executor.spin_once(timeout_sec=timeout_sec)
+        self._polled = time.monotonic()
         self.bus.dispatch()
 
     def __getattr__(self, name: str):

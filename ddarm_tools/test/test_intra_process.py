@@ -4,16 +4,20 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
 import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
-from sensor_msgs.msg import JointState
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
 from ddarm_description.testing import held_domain
-from ddarm_tools.intra_process import IntraProcessBus, IntraProcessExecutor, intra_process_class
+from ddarm_tools.intra_process import IntraProcessBus, IntraProcessExecutor, intra_process_class, snapshot
 
 pytestmark = pytest.mark.integration
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -167,3 +171,30 @@ def test_a_destroyed_reader_gets_nothing_more(graph):
     pub.publish(Float64(data=2.0))
     executor.spin_once(timeout_sec=0.0)
     assert got == []
+
+
+@pytest.mark.parametrize("msg", [
+    joint_state(1_500_000_000, 0.25),
+    Float64(data=-3.5),
+    Clock(clock=Time(sec=3, nanosec=7)),
+    DiagnosticArray(status=[DiagnosticStatus(name="a", values=[KeyValue(key="k", value="v")])] * 2),
+    Imu(orientation_covariance=np.arange(9.0)),
+], ids=["JointState", "Float64", "Clock", "DiagnosticArray", "Imu"])
+def test_a_snapshot_equals_its_message_and_shares_nothing_mutable(msg):
+    copy = snapshot(msg)
+    assert copy == msg and serialize_message(copy) == serialize_message(msg)
+    before = serialize_message(msg)
+    if isinstance(msg, JointState):
+        copy.header.stamp.sec += 1
+        copy.position[0] = 9.0
+        copy.name.append("x")
+    elif isinstance(msg, DiagnosticArray):
+        copy.status[0].values[0].value = "changed"
+        copy.status.append(DiagnosticStatus())
+    elif isinstance(msg, Imu):
+        copy.orientation_covariance[0] = 99.0
+    elif isinstance(msg, Clock):
+        copy.clock.nanosec = 8
+    else:
+        copy.data = 0.0
+    assert serialize_message(msg) == before
