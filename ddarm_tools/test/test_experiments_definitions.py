@@ -187,3 +187,20 @@ def test_friction_rows_are_a_variant_beside_the_unbalanced_ones(tmp_path):
     text = (tmp_path / "thesis.md").read_text()
     assert "| coupling motor 2 → motor 1, 95°, 5 Hz | -31 | -40.3 | -10 |" in text
     assert "| unbalanced with friction | 1 of 1 |" not in text and "| unbalanced with friction | 0 of 1 |" in text
+
+
+def test_reproduce_composed_runs_every_experiment_in_one_process(tmp_path, monkeypatch, capsys):
+    """`reproduce-thesis --composed` hands ``composed`` to every run (the runner's composed graph:
+    test_step_short_form_composed_in_one_process shows it gives the same rows)."""
+    from ddarm_tools.experiments import reproduce
+
+    class Result:
+        rows = {"yt.km": 2.3}
+    calls = []
+    monkeypatch.setattr(reproduce, "run_experiment",
+                        lambda experiment, out, **kw: calls.append((experiment.name, kw["composed"])) or Result())
+    assert reproduce.main(["--out", str(tmp_path), "--composed", "motor_constant", "step_pv"]) == 0
+    assert calls == [("motor_constant", True), ("step_pv", True)]
+    calls.clear()
+    reproduce.main(["--out", str(tmp_path), "motor_constant"])
+    assert calls == [("motor_constant", False)]

@@ -252,9 +252,10 @@ def latest_rows(out_root: Path, names: list[str], arm: str | None = None) -> tup
 
 
 def run_all(names: list[str], out: Path, short: bool, report: ProgressReport,
-            arm: str | None = None) -> tuple[dict[str, float], dict[str, str]]:
-    """Run every named experiment (on ``arm`` where it names the main set), going on when one fails.
-    Returns the rows measured and, for each row of a failed experiment, the reason."""
+            arm: str | None = None, composed: bool = False) -> tuple[dict[str, float], dict[str, str]]:
+    """Run every named experiment (on ``arm`` where it names the main set; every node of each in one
+    process when ``composed``), going on when one fails. Returns the rows measured and, for each row
+    of a failed experiment, the reason."""
     experiments = [with_arm(load_experiment(name), arm) for name in names]   # a bad definition stops at once
     report.total = len(experiments)
     report.total_simulated_s = sum(e.short_duration_s if short else e.duration_s for e in experiments)
@@ -263,7 +264,7 @@ def run_all(names: list[str], out: Path, short: bool, report: ProgressReport,
     for i, experiment in enumerate(experiments, 1):
         report.start(i, experiment.name, experiment.short_duration_s if short else experiment.duration_s)
         try:
-            result = run_experiment(experiment, out, short=short, progress=report.update)
+            result = run_experiment(experiment, out, short=short, progress=report.update, composed=composed)
         except (ExperimentError, RuntimeError, FileNotFoundError, TimeoutError, OSError) as exc:
             reason = " ".join(str(exc).split())
             report.done(ok=False, reason=reason)
@@ -284,6 +285,9 @@ def main(argv: list[str] | None = None) -> int:
                         help=f"run the experiments that simulate {DEFAULT_ARM} on this set instead (e.g. "
                              f"{IDEAL_ARM}, the design-rule arm); the table of the main set shows the newest "
                              f"full runs on {IDEAL_ARM} beside it")
+    parser.add_argument("--composed", action="store_true",
+                        help="every experiment's nodes in one process (composed_graph, intra-process delivery): "
+                             "the same rows, in less time")
     parser.add_argument("experiments", nargs="*", help="only these experiments (default: all)")
     args = parser.parse_args(argv)
     names = args.experiments or list_experiments()
@@ -296,7 +300,7 @@ def main(argv: list[str] | None = None) -> int:
             if absent:
                 print(f"no full run yet of: {', '.join(absent)}", file=sys.stderr)
         else:
-            ours, failed = run_all(names, args.out, args.short, ProgressReport(sys.stderr), args.arm)
+            ours, failed = run_all(names, args.out, args.short, ProgressReport(sys.stderr), args.arm, args.composed)
         ideal = latest_rows(args.out, names, IDEAL_ARM)[0] if args.arm is None else None
         table_dir = args.out / ("reproduction" if args.arm is None else f"reproduction_{Path(args.arm).stem}")
         rows, missing = build_table(ours, load_notes(), table_dir, failed, ideal)
