@@ -4,7 +4,10 @@ Prints ``name: value unit`` lines. A JointState of the simulator's joint-state s
 three positions, velocities and efforts) is published 3000 times, 0.5 ms apart, to 1 and then 3
 reader processes (EventsExecutor, each taking every message); the publisher times its own
 ``publish`` call. Then the same with the message serialised once and only its stamp patched
-(``publish(bytes)``): what is left is rmw and Fast DDS, not rclpy's message conversion.
+(``publish(bytes)``): what is left is rmw and Fast DDS, not rclpy's message conversion. Beside the
+wall time of a call, the CPU time per message of the whole publisher process and of each reader
+process (every thread: Fast DDS's receive and event threads, the executor), from the first message
+to the last: what one delivery costs a 2-core machine, where every node of the graph competes.
 
     source scripts/env.sh && python -m ddarm_description.testing python bench/delivery_bench.py
 """
@@ -37,9 +40,13 @@ node.create_subscription(JointState, "{TOPIC}", got.append, QOS)
 executor = EventsExecutor()
 executor.add_node(node)
 end = time.monotonic() + float(sys.argv[1])
+first = None
 while time.monotonic() < end and len(got) < int(sys.argv[2]):
     executor.spin_once(timeout_sec=0.1)
-print(len(got), flush=True)
+    if got and first is None:
+        first = (len(got), time.process_time())
+cpu = (time.process_time() - first[1]) / (len(got) - first[0]) if first and len(got) > first[0] else float("nan")
+print(len(got), cpu, flush=True)
 """
 
 
@@ -48,6 +55,7 @@ def publish_costs(node, publisher, serialised: bool) -> np.ndarray:
                      effort=[0.0] * 3)
     template = bytearray(serialize_message(msg))     # CDR: 4-byte encapsulation, then stamp sec, nanosec
     costs = np.empty(MESSAGES)
+    cpu_start = time.process_time()
     for k in range(MESSAGES):
         sec, nanosec = divmod(k * 1_000_000, 10**9)
         start = time.perf_counter()
@@ -60,10 +68,11 @@ def publish_costs(node, publisher, serialised: bool) -> np.ndarray:
             publisher.publish(msg)
         costs[k] = time.perf_counter() - start
         time.sleep(0.0005)
-    return costs
+    return costs, (time.process_time() - cpu_start) / MESSAGES
 
 
-def run(readers: int, serialised: bool) -> float:
+def run(readers: int, serialised: bool) -> tuple[float, float, float]:
+    """Median publish call (s), publisher CPU per message (s), mean reader CPU per message (s)."""
     procs = [subprocess.Popen([sys.executable, "-c", READER, "30", str(MESSAGES)], stdout=subprocess.PIPE, text=True)
              for _ in range(readers)]
     node = rclpy.create_node("delivery_bench")
@@ -75,11 +84,13 @@ def run(readers: int, serialised: bool) -> float:
                 raise RuntimeError("readers not matched within 20 s")
             time.sleep(0.05)
         time.sleep(1.0)                      # our writer matched theirs; let their readers match ours
-        costs = publish_costs(node, publisher, serialised)
-        received = [int(p.communicate(timeout=40)[0].strip() or 0) for p in procs]
+        costs, publisher_cpu = publish_costs(node, publisher, serialised)
+        outputs = [p.communicate(timeout=40)[0].split() for p in procs]
+        received = [int(o[0]) if o else 0 for o in outputs]
         if min(received) < MESSAGES:
             print(f"# warning: readers got {received} of {MESSAGES}", file=sys.stderr)
-        return float(np.median(costs))
+        reader_cpu = float(np.mean([float(o[1]) for o in outputs if len(o) > 1]))
+        return float(np.median(costs)), publisher_cpu, reader_cpu
     finally:
         for p in procs:
             if p.poll() is None:
@@ -94,12 +105,14 @@ def main() -> None:
                    for readers in (1, 3)}
     finally:
         rclpy.shutdown()
-    for (readers, serialised), cost in figures.items():
+    for (readers, serialised), (cost, publisher_cpu, reader_cpu) in figures.items():
         kind = "serialised_once" if serialised else "message"
         print(f"delivery_publish_{kind}_{readers}_readers: {1e6 * cost:.1f} us (median publish call)")
+        print(f"delivery_publisher_cpu_{kind}_{readers}_readers: {1e6 * publisher_cpu:.1f} us per message")
+        print(f"delivery_reader_cpu_{kind}_{readers}_readers: {1e6 * reader_cpu:.1f} us per message per reader")
     for serialised in (False, True):
         kind = "serialised_once" if serialised else "message"
-        per_reader = (figures[(3, serialised)] - figures[(1, serialised)]) / 2.0
+        per_reader = (figures[(3, serialised)][0] - figures[(1, serialised)][0]) / 2.0
         print(f"delivery_publish_{kind}_per_extra_reader: {1e6 * per_reader:.1f} us")
 
 
