@@ -215,11 +215,12 @@ def intra_process_class(node_class: type[Node], bus: IntraProcessBus) -> type[No
     return IntraProcess
 
 
-DDS_POLL_S = 0.002
+DDS_POLL_S = 0.01
 """While local deliveries keep coming, DDS (timers, services, other processes' messages) is polled
 at most this often (wall time): rclpy's EventsExecutor.spin_once costs about 14 µs per node hosted
 even when there is nothing to do (95 µs for seven nodes, measured with rclpy 7.1.6), more than the
-rest of a tick's dispatch."""
+rest of a tick's dispatch. A timer, a service call (``ros2 param set``) or a message from another
+process waits up to this long more (the graph's timers run every 50 ms or slower by default)."""
 
 
 class IntraProcessExecutor:

@@ -124,3 +124,46 @@ def test_step_short_form_composed_in_one_process(env, tmp_path):
     # lockstep: the same inputs give the same messages, however the nodes are hosted
     assert composed.rows == separate.rows
     assert (composed.run_dir / "logs" / "graph.log").exists()
+
+
+ECHO = """
+import json, signal, sys, rclpy
+from rclpy.experimental import EventsExecutor
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import JointState
+rclpy.init()
+node = rclpy.create_node("external_echo")
+stamps = []
+node.create_subscription(JointState, "/ddarm/joint_states",
+                         lambda m: stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), QoSProfile(depth=100))
+executor = EventsExecutor()
+executor.add_node(node)
+stop = []
+signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+while not stop:
+    executor.spin_once(timeout_sec=0.05)
+json.dump(stamps, open(sys.argv[1], "w"))
+"""
+
+
+def test_composed_with_a_reader_in_another_process_gives_the_same_rows_and_bag(env, tmp_path):
+    """A `ros2 topic echo` of the joint states while the composed graph runs: that topic goes
+    through DDS for every reader (ddarm_tools.intra_process), the others stay in the process; the
+    lockstep, the bag (every tick once) and the rows are as without it, and the outside reader gets
+    each tick it hears once, in order."""
+    import subprocess
+    import sys
+    import time
+    echo = subprocess.Popen([sys.executable, "-c", ECHO, str(tmp_path / "echo.json")], env=env)
+    try:
+        time.sleep(2.0)                                 # its reader exists before the graph starts
+        composed = run_experiment(load_experiment("step_pva"), tmp_path, short=True, env=env, composed=True)
+    finally:
+        echo.terminate()
+        echo.wait(30)
+    alone = run_experiment(load_experiment("step_pva"), tmp_path, short=True, env=env, composed=True)
+    assert composed.rows == alone.rows
+    counts = composed.metrics["recorded_messages"]["topics"]
+    assert counts["/ddarm/joint_states"]["messages"] == counts["/clock"]["messages"] == _ticks(composed)
+    stamps = json.loads((tmp_path / "echo.json").read_text())
+    assert len(stamps) > _ticks(composed) // 2 and stamps == sorted(set(stamps))
