@@ -135,7 +135,8 @@ rclpy.init()
 node = rclpy.create_node("external_echo")
 stamps = []
 node.create_subscription(JointState, "/ddarm/joint_states",
-                         lambda m: stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), QoSProfile(depth=100))
+                         lambda m: stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec),
+                         QoSProfile(depth=100))
 executor = EventsExecutor()
 executor.add_node(node)
 stop = []
