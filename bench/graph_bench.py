@@ -11,7 +11,8 @@
 4. ``graph_full_separate_loaded_ratio``: (2) with one core kept busy by a CPU hog this benchmark
    starts, divided by (2) unloaded;
 5. ``graph_full_realtime``: (2) in real-time mode (``mode:=realtime``): the share of ticks whose
-   every servo command answered that tick before the next one was integrated.
+   every servo command answered that tick before the next one was integrated; and
+   ``graph_full_composed_realtime``: the same of (3).
 
     source scripts/env.sh && python -m ddarm_description.testing python bench/graph_bench.py \
         [--sim-seconds 5] [--realtime-seconds 60]
@@ -143,6 +144,9 @@ def main() -> int:
     print(f"graph_full_separate_loaded_ratio: {loaded['rtf'] / separate['rtf']:.3f} ratio")
     realtime = graph_run(args.realtime_seconds, realtime=True)
     print(f"graph_full_realtime_commands_in_time: {100 * realtime['in_time']:.2f} % of ticks "
+          f"({args.realtime_seconds:g} s)")
+    realtime = graph_run(args.realtime_seconds, composed=True, realtime=True)
+    print(f"graph_full_composed_realtime_commands_in_time: {100 * realtime['in_time']:.2f} % of ticks "
           f"({args.realtime_seconds:g} s)")
     return 0
 
