@@ -3,6 +3,8 @@ lockstep with a trivial responder process. Prints ``name: value unit`` lines.
 
 The core's real-time factor is compared with the raw PyBullet step rate measured in the same
 run (the ratio says how much of the budget the drives, sensors and Python plumbing take).
+``--core-only SECONDS``: only the core, for that long (to profile it:
+``py-spy record -r 500 -- python bench/sim_bench.py --core-only 20``).
 """
 from __future__ import annotations
 
@@ -31,6 +33,18 @@ def raw_pybullet_steps_per_s(steps: int = 20000) -> float:
         for _ in range(steps):
             pybullet.stepSimulation(physicsClientId=m.client)
         return steps / (time.perf_counter() - start)
+
+
+def mechanism_step_s(steps: int = 20000) -> float:
+    """One physics step of the linkage as the core takes it: torques set, PyBullet stepped, joint
+    states read back (``Mechanism.step``), with constant torques."""
+    with Mechanism(load_arm("mit_3dof")) as m:
+        m.reset(np.radians([0.0, 90.0, -10.0]))
+        torques = [0.5, 0.3, -0.2]
+        start = time.perf_counter()
+        for _ in range(steps):
+            m.step(torques)
+        return (time.perf_counter() - start) / steps
 
 
 def core_real_time_factor(config: SimConfig, seconds: float = 2.0) -> tuple[float, float]:
@@ -67,10 +81,18 @@ def node_lockstep(seconds: float = 3.0) -> dict[str, float]:
 
 
 def main() -> None:
+    if len(sys.argv) == 3 and sys.argv[1] == "--core-only":
+        rtf, per_tick = core_real_time_factor(SimConfig(), float(sys.argv[2]))
+        print(f"sim_core_real_time_factor: {rtf:.2f} x")
+        print(f"sim_core_tick_cost: {per_tick * 1e6:.0f} us")
+        return
     raw = raw_pybullet_steps_per_s()
     print(f"pybullet_raw_step_rate: {raw:.0f} steps/s")
     default = SimConfig()
     print(f"pybullet_raw_real_time_factor_at_0.2ms: {raw * default.physics_dt_s:.1f} x")
+    step = mechanism_step_s()
+    print(f"sim_mechanism_step_cost: {step * 1e6:.1f} us per physics step (torques, step, joint states)")
+    print(f"sim_core_over_raw_pybullet_ceiling: {1.0 / (step * raw):.3f} ratio (the mechanism's steps alone)")
     rtf, per_tick = core_real_time_factor(default)
     print(f"sim_core_real_time_factor: {rtf:.2f} x (0.2 ms physics, 1 kHz control; target 5 x)")
     print(f"sim_core_tick_cost: {per_tick * 1e6:.0f} us")
