@@ -5,7 +5,7 @@
    own process (scripts/bringup.sh), lockstep, 1 kHz control, default physics, the commander's
    sine on every joint (the arm moving): real-time factor and the simulator's tick percentiles;
 3. ``graph_full_composed``: the same nodes in one process (``DDARM_COMPOSED=1``, composed_graph),
-   their messages to each other delivered in the process (ddarm_tools.intra_process); and
+   their messages to each other delivered in the process (ddarm_tools.ros_intra_process); and
    ``graph_full_composed_dds``: the same with ``DDARM_INTRA_PROCESS=0`` (every message through DDS),
    run right after it;
 4. ``graph_full_separate_loaded_ratio``: (2) with one core kept busy by a CPU hog this benchmark

@@ -6,7 +6,7 @@ ROS 2 component container hosts nodes (rclpy has no containers: this is its equi
 
 The nodes are the same classes as the separate executables, with the same topics and the same
 lockstep: only the DDS hops between processes are gone, and (unless ``--no-intra-process``) the
-messages between the process's own nodes do not go through DDS at all (``intra_process``, as
+messages between the process's own nodes do not go through DDS at all (``ros_intra_process``, as
 rclcpp's ``use_intra_process_comms``). Parameters: one params file with a section per node's fully
 qualified name (``ddarm_tools.composed.write_params``).
 """
@@ -21,7 +21,7 @@ from rclpy.node import Node
 
 from ddarm_description import topics as T
 from ddarm_description.ros_node import StartupError, Stop, run_node
-from ddarm_tools.intra_process import IntraProcessBus, IntraProcessExecutor, intra_process_class
+from ddarm_tools.ros_intra_process import IntraProcessBus, IntraProcessExecutor, intra_process_class
 
 
 class ComposedGraph:

@@ -86,7 +86,7 @@ def test_list_gives_every_experiment_its_length_and_description():
 
 def test_one_failed_experiment_leaves_a_table_with_its_rows_failed(tmp_path, monkeypatch, capsys):
     """Before: the first RuntimeError aborted the whole reproduction with exit 2 and no table."""
-    def fake_run(experiment, out, short, progress):
+    def fake_run(experiment, out, short, progress, composed=False):
         progress(experiment.duration_s / 2, 1.0)
         if experiment.name == "step_pv":
             raise RuntimeError("step_pv: analysis step failed (exit 2)")

@@ -149,7 +149,7 @@ json.dump(stamps, open(sys.argv[1], "w"))
 
 def test_composed_with_a_reader_in_another_process_gives_the_same_rows_and_bag(env, tmp_path):
     """A `ros2 topic echo` of the joint states while the composed graph runs: that topic goes
-    through DDS for every reader (ddarm_tools.intra_process), the others stay in the process; the
+    through DDS for every reader (ddarm_tools.ros_intra_process), the others stay in the process; the
     lockstep, the bag (every tick once) and the rows are as without it, and the outside reader gets
     each tick it hears once, in order."""
     import subprocess

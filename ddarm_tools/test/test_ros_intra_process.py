@@ -1,4 +1,4 @@
-"""The composed graph's intra-process delivery (ddarm_tools.intra_process) in one rclpy context:
+"""The composed graph's intra-process delivery (ddarm_tools.ros_intra_process) in one rclpy context:
 what reaches a local reader, when DDS takes over, and that no reader gets a message twice."""
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
 from ddarm_description.testing import held_domain
-from ddarm_tools.intra_process import IntraProcessBus, IntraProcessExecutor, intra_process_class, snapshot
+from ddarm_tools.ros_intra_process import IntraProcessBus, IntraProcessExecutor, intra_process_class, snapshot
 
 pytestmark = pytest.mark.integration
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
