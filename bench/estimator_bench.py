@@ -1,4 +1,6 @@
-"""Throughput of the torque-estimator core: vectorised over a block, and one sample per call.
+"""Throughput of the torque-estimator core: vectorised over a block, one sample per call, and one
+tick of three joints as the node estimates it (the three joints' estimators one after another, and
+one stacked estimator of the three in one call).
 
 Prints ``name: value unit`` lines. Run from the repo root:
     PYTHONPATH=ddarm_description:ddarm_torque_estimator python bench/estimator_bench.py
@@ -54,6 +56,17 @@ def main() -> None:
     print(f"estimator_block_rate: {block:.4g} estimates/s")
     print(f"estimator_per_sample_rate: {single:.4g} estimates/s")
     print(f"estimator_per_sample_latency: {1e6 / single:.2f} us")
+    joints = [TorqueEstimator(cal.with_changes(joint=name), sensors) for name in ("joint1", "joint2", "joint3")]
+    stacked = TorqueEstimator.stacked(joints)
+    tick_counts, tick_theta = counts[:3], theta[:3]
+
+    def one_by_one() -> None:
+        for k, joint in enumerate(joints):
+            joint.estimate(tick_counts[k], tick_theta[k])
+    separate = _best_rate(one_by_one, 1, args.min_time)
+    together = _best_rate(lambda: stacked.estimate(tick_counts, tick_theta), 1, args.min_time)
+    print(f"estimator_tick_three_joints_one_by_one: {1e6 / separate:.1f} us")
+    print(f"estimator_tick_three_joints_stacked: {1e6 / together:.1f} us")
 
 
 if __name__ == "__main__":
