@@ -8,6 +8,8 @@ reader processes (EventsExecutor, each taking every message); the publisher time
 wall time of a call, the CPU time per message of the whole publisher process and of each reader
 process (every thread: Fast DDS's receive and event threads, the executor), from the first message
 to the last: what one delivery costs a 2-core machine, where every node of the graph competes.
+And what the composed graph's intra-process delivery does instead (no DDS): copying the same
+JointState (``ros_intra_process.snapshot``), against serialising and deserialising it.
 
     source scripts/env.sh && python -m ddarm_description.testing python bench/delivery_bench.py
 """
@@ -98,7 +100,31 @@ def run(readers: int, serialised: bool) -> tuple[float, float, float]:
         node.destroy_node()
 
 
+def conversion_costs() -> dict[str, float]:
+    """Median seconds per call of the in-process conversions of one joint-state-sized JointState."""
+    from rclpy.serialization import deserialize_message
+
+    from ddarm_tools.ros_intra_process import snapshot
+    msg = JointState(name=["joint1", "joint2", "joint3"], position=[0.1, 0.2, 0.3], velocity=[0.0] * 3,
+                     effort=[0.0] * 3)
+    data = serialize_message(msg)
+    calls = {"snapshot": lambda: snapshot(msg), "serialise": lambda: serialize_message(msg),
+             "deserialise": lambda: deserialize_message(data, JointState)}
+    out = {}
+    for name, call in calls.items():
+        rounds = []
+        for _ in range(5):
+            start = time.perf_counter()
+            for _ in range(2000):
+                call()
+            rounds.append((time.perf_counter() - start) / 2000)
+        out[name] = float(np.median(rounds))
+    return out
+
+
 def main() -> None:
+    for name, cost in conversion_costs().items():
+        print(f"delivery_{name}_joint_state: {1e6 * cost:.1f} us (in the process)")
     rclpy.init()
     try:
         figures = {(readers, serialised): run(readers, serialised) for serialised in (False, True)

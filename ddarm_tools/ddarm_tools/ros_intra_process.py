@@ -50,8 +50,9 @@ def snapshot(msg: Any) -> Any:
     """A copy of a ROS message that shares nothing mutable with it, slot by slot (rosidl_generator_py
     keeps every field in a ``_<field>`` slot, behind a validating property the copy needn't pass
     through again): nested messages copied the same way, primitive arrays (``array.array``, numpy
-    for fixed sizes) copied, sequences of messages element by element. 5 µs for a JointState of
-    three joints against 12 µs to deserialise it (and 5 µs more to serialise it first)."""
+    for fixed sizes) copied, sequences of messages element by element. A JointState of three joints
+    takes 3-5 µs, against 11-12 µs to deserialise it and 5 µs to serialise it first
+    (``bench/delivery_bench.py``: ``delivery_snapshot_joint_state`` and the two beside it)."""
     cls = type(msg)
     plan = _PLANS.get(cls)
     if plan is None:
