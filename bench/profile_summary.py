@@ -25,14 +25,26 @@ def bucket(stack: str) -> str:
     return "own"
 
 
+def samples(text: str) -> list[tuple[str, int]]:
+    """(stack, count) records of py-spy's raw format; a frame name may hold a newline (py-spy names
+    some frames by a docstring line), so a record ends at the first line ending in a count."""
+    out, pending = [], ""
+    for line in text.splitlines():
+        pending = f"{pending}\n{line}" if pending else line
+        stack, _, n = pending.rpartition(" ")
+        if n.isdigit():
+            out.append((stack, int(n)))
+            pending = ""
+    return out
+
+
 def main() -> None:
     graph: Counter[str] = Counter()
     per_node: dict[str, int] = {}
     for path in sorted(Path(sys.argv[1]).glob("*.txt")):
         counts: Counter[str] = Counter()
-        for line in path.read_text().splitlines():
-            stack, _, n = line.rpartition(" ")
-            counts[bucket(stack)] += int(n)
+        for stack, n in samples(path.read_text()):
+            counts[bucket(stack)] += n
         per_node[path.stem] = sum(counts.values())
         graph += counts
         for name, n in counts.most_common():
