@@ -5,10 +5,11 @@ with a sine on every joint, recorder; each its own process, lockstep), lets it r
 of wall time, samples every node's resident memory once a minute, stops it with scripts/stop.sh,
 then checks the run: memory per node at minute 1 and at the end, lockstep timeouts in the
 simulator's log, and the bag against the simulated ticks (every per-tick topic complete, DDS
-message-lost events, stamp gaps). Not part of bench/run.sh (an hour by default):
+message-lost events, stamp gaps). ``--composed``: the same nodes in one process
+(``DDARM_COMPOSED=1``, intra-process delivery). Not part of bench/run.sh (an hour by default):
 
     bash scripts/setup.sh && source scripts/env.sh
-    python -m ddarm_description.testing python bench/soak.py --minutes 60 [--out DIR]
+    python -m ddarm_description.testing python bench/soak.py --minutes 60 [--composed] [--out DIR]
 """
 from __future__ import annotations
 
@@ -40,9 +41,11 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--minutes", type=float, default=60.0, help="wall time the graph runs")
     ap.add_argument("--out", type=Path, default=None, help="run directory (default: a new temporary one)")
+    ap.add_argument("--composed", action="store_true", help="every node in one process (composed_graph)")
     args = ap.parse_args()
     run_dir = args.out or Path(tempfile.mkdtemp(prefix="ddarm_soak_"))
-    env = {**__import__("os").environ, "DDARM_RUN_DIR": str(run_dir), "DDARM_COMMANDER_ARGS": SINE}
+    env = {**__import__("os").environ, "DDARM_RUN_DIR": str(run_dir), "DDARM_COMMANDER_ARGS": SINE,
+           "DDARM_COMPOSED": "1" if args.composed else "0"}
     subprocess.run(["bash", str(ROOT / "scripts/bringup.sh")], env=env, check=True, capture_output=True)
     pids = {p.stem: int(p.read_text()) for p in run_dir.glob("*.pid")}
     samples: dict[str, list[float | None]] = {name: [] for name in pids}
@@ -56,7 +59,7 @@ def main() -> int:
     finally:
         down = subprocess.run(["bash", str(ROOT / "scripts/stop.sh")], env=env, capture_output=True, text=True)
     wall_s = time.monotonic() - started
-    sim_log = (run_dir / "sim.log").read_text()
+    sim_log = (run_dir / ("graph.log" if args.composed else "sim.log")).read_text()
     bag = next((run_dir / "bags").iterdir())
     counts = json.loads((bag / "counts.json").read_text())
     topics = counts["topics"]
