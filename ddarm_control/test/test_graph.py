@@ -108,6 +108,9 @@ def test_bringup_holds_the_arm_and_a_goal_moves_a_joint(tmp_path):
                             timeout=120)
         assert up.returncode == 0, up.stdout + up.stderr
         assert side.spin_until(lambda: len(q2) > 1000, 120.0), len(q2)
+        # every node takes /clock once: a second reader (use_sim_time's) is one more delivery a tick
+        readers = [(i.node_namespace, i.node_name) for i in side.node.get_subscriptions_info_by_topic("/clock")]
+        assert ("/ddarm", "commander") in readers and len(readers) == len(set(readers)), readers
         # held: PVA keeps joint 2 within 0.5 mrad of where it started over the first second
         held = np.array([q2[k] for k in sorted(q2) if k <= 1_000_000_000])
         assert np.max(np.abs(held - start)) < 5e-4, np.max(np.abs(held - start))

@@ -59,14 +59,14 @@ def sections_from_args(**node_args: str) -> dict[str, dict[str, Any]]:
 def bringup_sections(env: dict[str, str]) -> dict[str, dict[str, Any]]:
     """The composed graph's sections from scripts/bringup.sh's environment (``DDARM_*_ARGS``,
     ``DDARM_SERVO_MODE``, ``DDARM_JOINTS``, ``DDARM_RECORD``, ``DDARM_ESTIMATOR``, ``DDARM_RUN_DIR``),
-    with what bringup.sh gives the separate processes: sim time on, the servos' mode, who must hear
+    with what bringup.sh gives the separate processes: sim time on for the estimator, the servos' mode, who must hear
     tick 0."""
     joints = env.get("DDARM_JOINTS", " ".join(T.JOINT_NAMES)).split()
     given = sections_from_args(sim=env.get("DDARM_SIM_ARGS", ""), servo=env.get("DDARM_SERVO_ARGS", ""),
                                commander=env.get("DDARM_COMMANDER_ARGS", ""),
                                recorder=env.get("DDARM_RECORDER_ARGS", ""))
     present = [T.COMMANDER_NODE]
-    sections = {T.COMMANDER_NODE: {"use_sim_time": True, **given["commander"]}}
+    sections = {T.COMMANDER_NODE: dict(given["commander"])}
     for joint in joints:
         sections[servo_node_name(joint)] = {"joint": joint,
                                             "mode": env.get("DDARM_SERVO_MODE", "position_accel"), **given["servo"]}

@@ -96,7 +96,8 @@ def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
         commander = dict(experiment.commander)
         if "reference_file" in commander and not Path(commander["reference_file"]).is_absolute():
             commander["reference_file"] = str(Path(experiment.path).parent / commander["reference_file"])
-        sections[T.COMMANDER_NODE] = {"use_sim_time": True, "arm": arm, **commander}
+        # nor does the commander (it reads /clock itself): use_sim_time would add a second /clock reader
+        sections[T.COMMANDER_NODE] = {"arm": arm, **commander}
     if experiment.estimator is not None:
         # the estimator reads its sensors' gains and its motors from the simulated arm set
         sections[T.ESTIMATOR_NODE] = {"use_sim_time": True, "arm": arm, **calibration_of(arm),
