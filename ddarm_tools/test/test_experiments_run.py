@@ -130,10 +130,12 @@ ECHO = """
 import json, signal, sys, rclpy
 from rclpy.experimental import EventsExecutor
 from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 rclpy.init()
 node = rclpy.create_node("external_echo")
 stamps = []
+node.create_subscription(Clock, "/clock", lambda m: None, QoSProfile(depth=100))
 node.create_subscription(JointState, "/ddarm/joint_states",
                          lambda m: stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec),
                          QoSProfile(depth=100))
@@ -154,11 +156,17 @@ def test_composed_with_a_reader_in_another_process_gives_the_same_rows_and_bag(e
     each tick it hears once, in order."""
     import subprocess
     import sys
-    import time
+    from dataclasses import replace
+
+    from ddarm_description import topics as T
+    experiment = load_experiment("step_pva")
+    # tick 0 waits for the echo as for the commander (a state listener): discovery of the outside
+    # process may take longer than the short run
+    watched = replace(experiment, sim={**experiment.sim, "startup_state_listeners": [T.COMMANDER_NODE,
+                                                                                     "/external_echo"]})
     echo = subprocess.Popen([sys.executable, "-c", ECHO, str(tmp_path / "echo.json")], env=env)
     try:
-        time.sleep(2.0)                                 # its reader exists before the graph starts
-        composed = run_experiment(load_experiment("step_pva"), tmp_path, short=True, env=env, composed=True)
+        composed = run_experiment(watched, tmp_path, short=True, env=env, composed=True)
     finally:
         echo.terminate()
         echo.wait(30)
