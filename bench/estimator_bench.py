@@ -57,7 +57,7 @@ def main() -> None:
     print(f"estimator_per_sample_rate: {single:.4g} estimates/s")
     print(f"estimator_per_sample_latency: {1e6 / single:.2f} us")
     joints = [TorqueEstimator(cal.with_changes(joint=name), sensors) for name in ("joint1", "joint2", "joint3")]
-    stacked = TorqueEstimator.stacked(joints)
+    stacked = TorqueEstimator([j.calibration for j in joints], sensors)
     tick_counts, tick_theta = counts[:3], theta[:3]
 
     def one_by_one() -> None:

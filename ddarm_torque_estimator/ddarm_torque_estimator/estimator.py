@@ -138,11 +138,6 @@ def torque_weights(electrical_angle_rad: np.ndarray) -> np.ndarray:
     return np.sin(np.asarray(electrical_angle_rad, dtype=float)[..., None] + PHASE_ANGLES_RAD)
 
 
-def ripple_factor(ripple: tuple[RippleHarmonic, ...], rotor_angle_rad: np.ndarray) -> np.ndarray:
-    """1 + Σ a cos(n θ + ψ) (dimensionless)."""
-    return _ripple_sum(_ripple_arrays([ripple]), np.asarray(rotor_angle_rad, dtype=float), 0)
-
-
 RippleArrays = tuple[np.ndarray, np.ndarray, np.ndarray]
 """Amplitudes, harmonic numbers per revolution and phases (rad) of the joints' ripple harmonics,
 shape (joints, harmonics), zero-padded to the joint with the most."""
@@ -168,8 +163,8 @@ def _ripple_sum(arrays: RippleArrays, theta: np.ndarray, joint: int | slice) -> 
 
 
 class TorqueEstimator:
-    """Vectorised torque estimate for one joint, or for several joints at once (``stacked``): any
-    sample shape, one call."""
+    """Vectorised torque estimate for one joint, or for several joints at once (a sequence of
+    calibrations): any sample shape, one call."""
 
     def __init__(self, calibration: Calibration | Sequence[Calibration], sensors: SensorSpec, *,
                  flow_correction: bool = True, ripple_compensation: bool = True):
@@ -202,14 +197,6 @@ class TorqueEstimator:
         self._ripple = _ripple_arrays([c.ripple for c in calibrations])
         self._names = ", ".join(c.joint for c in calibrations)
         self._full_scale = (1 << sensors.adc_bits) - 1
-
-    @classmethod
-    def stacked(cls, estimators: Sequence[TorqueEstimator]) -> TorqueEstimator:
-        """One estimator for the joints of ``estimators`` (single-joint ones sharing their sensors
-        and options), in their order."""
-        first = estimators[0]
-        return cls([e.calibration for e in estimators], first.sensors, flow_correction=first.flow_correction,
-                   ripple_compensation=first.ripple_compensation)
 
     def volts(self, adc_counts: np.ndarray) -> np.ndarray:
         """App. B conversion V = (N - 2048)/204.8, shape (..., 3)."""

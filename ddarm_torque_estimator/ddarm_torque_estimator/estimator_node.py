@@ -63,6 +63,7 @@ NAMESPACE = T.NAMESPACE
 PACKAGE = "ddarm_torque_estimator"
 SPIN_TIMEOUT_S = 0.1
 JOINT_STATES_KEY = "joint_states"
+PHASE_CURRENTS_KEY = "phase_currents"
 FAULT_NAMES = ((FAULT_NONFINITE, "nonfinite"), (FAULT_RESIDUAL, "residual"), (FAULT_SATURATED, "saturated"))
 
 
@@ -82,7 +83,8 @@ def resolve_calibration_path(name: str) -> Path:
 class _Joint:
     """Per-joint estimator state."""
     name: str
-    estimator: TorqueEstimator
+    calibration: Calibration
+    """As in force (the node's residual-threshold override applied)."""
     calibrated: bool
     last_good_nm: float = 0.0
     holding: bool = False
@@ -128,18 +130,18 @@ class EstimatorNode(Node):
         p = self.params
         # as loaded, before the residual-threshold override (re-applied on every parameter change)
         self._loaded, self._calibration_note = self._load(p)
-        self._joints = {j: _Joint(j, self._estimator(self._loaded[j][0], p), self._loaded[j][1],
+        self._joints = {j: _Joint(j, self._in_force(self._loaded[j][0], p), self._loaded[j][1],
                                   faults={name: 0 for _, name in FAULT_NAMES},
                                   persistence=ResidualPersistence(p.residual_persistence_samples))
                        for j in p.joints}
-        self._stack()
+        self._estimator = self._stack(p)
         on_change(self, lambda: self.params, self._apply)
 
         def qos_with(durability: DurabilityPolicy) -> QoSProfile:
             return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=p.qos_depth,
                               reliability=ReliabilityPolicy.RELIABLE, durability=durability)
         qos = qos_with(DurabilityPolicy.VOLATILE)
-        self._matcher = StampMatcher((JOINT_STATES_KEY,) + p.joints, p.match_window)
+        self._matcher = StampMatcher((JOINT_STATES_KEY, PHASE_CURRENTS_KEY), p.match_window)
         self._joint_index = NameIndex(p.joints)
         self._phase_index = NameIndex([n for j in p.joints for n in T.phase_names(j)])
         self._malformed = 0
@@ -193,15 +195,16 @@ class EstimatorNode(Node):
             out[j] = (loaded[j], True) if usable else (uncalibrated(self._motors[j], self._sensors, j), False)
         return out, problem
 
-    def _estimator(self, cal: Calibration, p: EstimatorParameters) -> TorqueEstimator:
+    @staticmethod
+    def _in_force(cal: Calibration, p: EstimatorParameters) -> Calibration:
         if p.residual_threshold_a > 0.0:
             cal = cal.with_changes(residual_threshold_a=p.residual_threshold_a)
-        return TorqueEstimator(cal, self._sensors, flow_correction=p.flow_correction,
-                               ripple_compensation=p.ripple_compensation)
+        return cal
 
-    def _stack(self) -> None:
+    def _stack(self, p: EstimatorParameters) -> TorqueEstimator:
         # every joint of a tick in one call: on three joints numpy's per-call cost is most of an estimate
-        self._stacked = TorqueEstimator.stacked([j.estimator for j in self._joints.values()])
+        return TorqueEstimator([j.calibration for j in self._joints.values()], self._sensors,
+                               flow_correction=p.flow_correction, ripple_compensation=p.ripple_compensation)
 
     def _apply(self, new: EstimatorParameters) -> str | None:
         """A parameter change: reload the file if it changed and rebuild every estimator, or refuse
@@ -215,8 +218,8 @@ class EstimatorNode(Node):
             loaded, note = self._loaded, self._calibration_note
         for j, state in self._joints.items():
             cal, ok = loaded[j]
-            state.estimator, state.calibrated = self._estimator(cal, new), ok
-        self._stack()
+            state.calibration, state.calibrated = self._in_force(cal, new), ok
+        self._estimator = self._stack(new)
         self._loaded, self._calibration_note, self.params = loaded, note, new
         self.get_logger().info(f"parameters applied; calibration {note}")
         return None
@@ -240,8 +243,7 @@ class EstimatorNode(Node):
                                   f"{list(self.params.joints)}, one count each")
             return
         counts = msg.position
-        for j, joint in enumerate(self.params.joints):
-            self._offer(joint, msg, [counts[i] for i in index[3 * j:3 * j + 3]])
+        self._offer(PHASE_CURRENTS_KEY, msg, [counts[i] for i in index])
 
     def _malformed_input(self, topic: str, text: str) -> None:
         self._malformed += 1
@@ -274,8 +276,8 @@ class EstimatorNode(Node):
         monitor = stamp_ns >= self._next_monitor_ns or stamp_ns < self._next_monitor_ns - monitor_ns
         if monitor:
             self._next_monitor_ns = stamp_ns + monitor_ns
-        est = self._stacked.estimate(np.array([sample[name] for name in self._joints], dtype=float),
-                                     np.array(angles, dtype=float))
+        est = self._estimator.estimate(np.array(sample[PHASE_CURRENTS_KEY], dtype=float).reshape(-1, 3),
+                                       np.array(angles, dtype=float))
         faults, residuals, torques = est.fault.tolist(), est.residual_a.tolist(), est.torque_nm.tolist()
         for k, (name, joint) in enumerate(self._joints.items()):
             fault = joint.persistence.confirm(faults[k])
@@ -334,7 +336,7 @@ class EstimatorNode(Node):
                   "max_processing_us": f"{1e6 * p['max_s']:.1f}" if p["count"] else ""}
         msg.status.append(_status(level, f"{NAMESPACE}/{NODE_NAME}", text, "", values))
         for name, j in self._joints.items():
-            c = j.estimator.calibration
+            c = j.calibration
             jl, jt = DiagnosticStatus.OK, "ok"
             if j.period_faults or not j.calibrated:
                 jl, jt = DiagnosticStatus.WARN, f"{j.period_faults} faulty sample(s) this period" if j.period_faults \

@@ -1,6 +1,6 @@
 """Match messages of several topics by stamp (pure Python, used by the estimator node).
 
-A *set* is complete when every key (``joint_states`` and each joint's phase currents) has delivered
+A *set* is complete when every key (``joint_states`` and ``phase_currents``) has delivered
 a message with the same stamp; it is then handed out and forgotten, so samples of different ticks
 are never mixed. Incomplete sets are dropped (and counted) once ``window`` newer stamps have
 started after them, so at most ``window`` sets are ever pending. The age is counted in arrivals

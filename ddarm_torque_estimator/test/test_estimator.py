@@ -153,7 +153,7 @@ def test_a_stacked_estimator_gives_each_joint_its_own_estimators_result_bit_for_
         base.with_changes(joint="joint3", phase_order=-base.phase_order, commutation_offset_rad=0.4,
                           ripple=base.ripple[:1], residual_threshold_a=0.01)]
     singles = [TorqueEstimator(c, sensors) for c in calibrations]
-    stacked = TorqueEstimator.stacked(singles)
+    stacked = TorqueEstimator(calibrations, sensors)
     theta = rng.uniform(0, 2 * math.pi, (50, 3))
     counts = np.stack([chain.adc(chain.phase_currents(rng.uniform(-60, 60, 50), theta[:, j]), rng)
                        for j in range(3)], axis=1)
