@@ -19,6 +19,7 @@ motors:
     axial_length_m: 0.10                # chosen
     stator_slots: 60                    # chosen: integral slot (2 per pole), slot ripple at 60/rev
     brake_holding_torque_nm: 198.0      # chosen: the continuous torque (kt x continuous current)
+    reluctance_torque_nm_per_a2: 0.0    # chosen: none (a well-adjusted commutation; motors.py)
     torque_ripple:                      # chosen: Kt(theta) = Kt0 (1 + sum a cos(n theta + phi))
       - {per_revolution: 30, amplitude: 0.035, phase_rad: 0.4}   # pole ripple
       - {per_revolution: 60, amplitude: 0.025, phase_rad: 1.1}   # slot ripple
@@ -44,6 +45,7 @@ motors:
     axial_length_m: 0.09                # chosen
     stator_slots: 36                    # chosen: 2 slots per pole, slot ripple at 36/rev
     brake_holding_torque_nm: 76.7       # chosen: the continuous torque
+    reluctance_torque_nm_per_a2: 0.0    # chosen: none (a well-adjusted commutation; motors.py)
     torque_ripple:
       - {per_revolution: 18, amplitude: 0.04, phase_rad: 0.3}    # pole ripple
       - {per_revolution: 36, amplitude: 0.03, phase_rad: 1.7}    # slot ripple

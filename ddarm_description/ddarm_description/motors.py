@@ -81,6 +81,13 @@ class MotorSpec:
     brake_holding_torque_nm: float
     torque_ripple: tuple[RippleHarmonic, ...]
     thermal: ThermalSpec
+    reluctance_torque_nm_per_a2: float = 0.0
+    """k_r of the torque's even-in-current term k_r |i|², Nm per A² of phase-current amplitude: the
+    reluctance torque (3/2) p (L_d − L_q) i_d i_q of a salient rotor whose drive commutates with the
+    current vector δ off the q axis (a misadjusted resolver, the thesis's cause of the fig. 7-7
+    CW/CCW asymmetry, §7.5.1), = (3/4) p (L_d − L_q) sin 2δ |i|². One coefficient: fig. 7-7 fixes the
+    product, not L_d − L_q and δ apart. 0 on a well-adjusted drive. |k_r| I_max ≤ K_t, so the
+    torque keeps the current's sign up to the instantaneous current."""
 
     @property
     def pole_pairs(self) -> int:
@@ -333,7 +340,12 @@ def _motor(name: str, f: Fields) -> MotorSpec:
         axial_length_m=f.number("axial_length_m", positive=True),
         stator_slots=f.integer("stator_slots", minimum=3),
         brake_holding_torque_nm=f.number("brake_holding_torque_nm", positive=True),
-        torque_ripple=tuple(harmonics), thermal=thermal)
+        torque_ripple=tuple(harmonics), thermal=thermal,
+        reluctance_torque_nm_per_a2=f.number("reluctance_torque_nm_per_a2", 0.0))
+    if abs(spec.reluctance_torque_nm_per_a2) * spec.instantaneous_current_a > spec.kt_nm_per_a:
+        raise f.error("reluctance_torque_nm_per_a2",
+                      f"|k_r| I_max must not exceed K_t ({spec.kt_nm_per_a / spec.instantaneous_current_a:.4g} "
+                      f"Nm/A² for this motor): the torque would change sign against the current")
     if spec.rotor_mass_kg >= spec.mass_kg:
         raise f.error("rotor_mass_kg", "must be less than mass_kg")
     if spec.continuous_current_a > spec.instantaneous_current_a:

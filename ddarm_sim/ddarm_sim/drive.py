@@ -4,7 +4,11 @@ Each phase p has its own H-bridge with the proportional current loop of fig. 7-3
 ``v_p = clip(k_a K_i (i_ref,p - i_p), ±V_bus)``, ``L di_p/dt = v_p - r i_p - e_p``, with the
 reference ``i_ref,p = I sin(θ_cmd + φ_p)`` from the commutation ROM (10-bit rotor word), the
 back-emf ``e_p = K ω k(θ) sin(θ_e + φ_p)`` and the torque ``τ = K k(θ) Σ i_p sin(θ_e + φ_p)``,
-where ``k(θ) = 1 + Σ a_h cos(n_h θ + ψ_h)`` is the catalogue Kt ripple (docs/DRIVE_MODEL.md).
+where ``k(θ) = 1 + Σ a_h cos(n_h θ + ψ_h)`` is the catalogue Kt ripple (docs/DRIVE_MODEL.md), plus,
+while the bridge commutates, the even-in-current reluctance term ``k_r |i|²`` of a misadjusted
+commutation (``MotorSpec.reluctance_torque_nm_per_a2``; its current angle is the misadjustment's,
+which the loop holds: a shorted or freewheeling winding's current is at another angle, and its
+reluctance torque is left out).
 
 The state of a joint is the stationary-frame current phasor ``X`` and the zero-sequence current
 ``i0``: ``i_p = Im(X e^{jφ_p}) + i0``. While no phase voltage can reach the bus the three loops are
@@ -121,8 +125,8 @@ class DriveStatus:
 class _JointDrive:
     """Amplifier, motor and brake of one joint (scalar state; the bank steps all joints)."""
 
-    __slots__ = ("pp", "offset", "k_phase", "kt", "l", "ka_ki", "v_bus", "i_inst", "lsb", "comm_c", "comm_half",
-                 "comm_per_bin", "harmonics", "motor", "ambient_c", "derate_start_c", "fault_c",
+    __slots__ = ("pp", "offset", "k_phase", "kt", "k_rel", "l", "ka_ki", "v_bus", "i_inst", "lsb",
+                 "comm_c", "comm_half", "comm_per_bin", "harmonics", "motor", "ambient_c", "derate_start_c", "fault_c",
                  "brake_k", "brake_c", "brake_hold", "dt", "n_sub", "t_edges", "t_mid",
                  "r", "lam", "i0_decay", "sub_decay_loop", "sub_decay_rail",
                  "x", "i0", "power_sum_w", "enabled", "faults", "on", "limit", "derate",
@@ -139,6 +143,7 @@ class _JointDrive:
             raise ValueError(f"commutation offset must be finite, got {self.offset}")
         self.k_phase = mo.phase_torque_constant_nm_per_a
         self.kt = THREE_PHASE_FACTOR * self.k_phase
+        self.k_rel = mo.reluctance_torque_nm_per_a2
         self.l = m.phase_inductance_h
         self.ka_ki = m.pwm_gain_v_per_v * m.current_feedback_gain_v_per_a
         self.v_bus = m.amplifier.bus_voltage_v
@@ -246,7 +251,8 @@ class _JointDrive:
                 self.i0 *= self.i0_decay
                 self.power_sum_w += self.r * (THREE_PHASE_FACTOR * (x.real * x.real + x.imag * x.imag)
                                               + 3.0 * self.i0 * self.i0)
-                return self.kt * i_mean.real * ripple, brake
+                return (self.kt * i_mean.real * ripple
+                        + self.k_rel * (i_mean.real * i_mean.real + i_mean.imag * i_mean.imag)), brake
         return self._substeps(req, angle, speed, theta_e, w_e, ripple, emf), brake
 
     def _commutation(self, u0: float, u1: float) -> complex:
@@ -318,7 +324,9 @@ class _JointDrive:
         self.i0 = (i[0] + i[1] + i[2]) / 3.0
         self.has_current = any(v != 0.0 for v in i)
         self.power_sum_w += r * power / n
-        return self.k_phase * torque / n * ripple
+        # Σ_p i_p² = (3/2) |i|² for the phasor's amplitude |i|
+        reluctance = self.k_rel * power / (THREE_PHASE_FACTOR * n) if on else 0.0
+        return self.k_phase * torque / n * ripple + reluctance
 
     def _brake(self, angle: float, speed: float) -> float:
         if self.brake_fresh:

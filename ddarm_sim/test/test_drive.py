@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from ddarm_description.errors import ParameterError
 from ddarm_description.motors import load_catalogue
 from ddarm_sim.drive import PHASE_ANGLES_RAD, BrakeParams, DriveBank, DriveFault, JointDriveConfig, PhaseSequence
 
@@ -481,3 +482,65 @@ def test_a_fault_opens_a_shorted_bridge():
     assert torque == 0.0 and b.status().brake_engaged == (True,)
     with pytest.raises(ValueError, match="shorted-winding flags"):
         b.set_shorted([True, False])
+
+
+# ------------------------------------------------------------- even-in-current reluctance term
+def reluctance_catalogue(k_r: float):
+    return load_catalogue(overrides={"motors": {"bl25": {"reluctance_torque_nm_per_a2": k_r}}})
+
+
+def test_reluctance_term_adds_the_same_torque_in_both_directions():
+    """k_r |i|² is even in the current: at standstill, after the loop has settled (60 ms, 27 time
+    constants), τ(+I) + τ(−I) = 2 k_r |i|², |i| the phase-current amplitude, and τ(+I) − τ(−I) is
+    the k_r = 0 drive's. 1e-9 relative: the same exact step, only the torque read-out differs. This
+    is what makes the fig. 7-7 sensitivities differ by direction (docs/DRIVE_MODEL.md)."""
+    k_r = 0.05
+    torques = {}
+    for k in (0.0, k_r):
+        model = reluctance_catalogue(k).drive("bl25")
+        for sign in (1.0, -1.0):
+            b = bank(JointDriveConfig(model))
+            for _ in range(300):
+                tau = b.step([sign * 6.0], [0.4], [0.0]).motor_torque_nm[0]
+            torques[k, sign] = tau
+            amplitude = float(np.sqrt(np.sum(b.phase_currents_a()[0] ** 2) / 1.5))
+    assert torques[k_r, 1.0] + torques[k_r, -1.0] == pytest.approx(2.0 * k_r * amplitude ** 2, rel=1e-9)
+    assert torques[k_r, 1.0] - torques[k_r, -1.0] == pytest.approx(torques[0.0, 1.0] - torques[0.0, -1.0],
+                                                                   rel=1e-9)
+    assert torques[0.0, 1.0] + torques[0.0, -1.0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_reluctance_term_at_the_rail_and_not_on_a_shorted_winding():
+    """On the substep path (a step to I_inst puts the phases at the rail), the term is k_r times the
+    step's mean |i|² = (2/3) Σ_p i_p²: the difference from the k_r = 0 drive (whose currents are the
+    same: k_r does not enter the winding's circuit) lies between k_r |i|² at the step's two ends.
+    A shorted winding's current is not at the commutation's angle: no term there."""
+    k_r = 0.05
+    runs = []
+    for k in (0.0, k_r):
+        b = bank(JointDriveConfig(reluctance_catalogue(k).drive("bl25")))
+        prev = 0.0
+        out = []
+        for _ in range(5):
+            tau = b.step([30.0], [0.1], [0.0]).motor_torque_nm[0]
+            now = float(np.sum(b.phase_currents_a()[0] ** 2) / 1.5)
+            out.append((tau, prev, now))
+            prev = now
+        runs.append(out)
+    for (t0, lo, hi), (t1, _, _) in zip(*runs):
+        assert k_r * lo <= t1 - t0 <= k_r * hi
+    shorted = []
+    for k in (0.0, k_r):
+        b = bank(JointDriveConfig(reluctance_catalogue(k).drive("bl25")), enabled=False)
+        b.set_brake_released([True])
+        b.set_shorted([True])
+        shorted.append([b.step([0.0], [0.2 + 0.5 * DT * i], [0.5]).motor_torque_nm[0] for i in range(200)])
+    assert shorted[0] == shorted[1] and min(shorted[0]) < 0.0
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), "big", 0.3])
+def test_reluctance_coefficient_must_be_finite_and_keep_the_torque_sign(value):
+    """0.3 Nm/A² at bl25's 30 A would be 9 Nm/A against K_t = 7.67: the torque would turn against
+    the current; NaN, inf and strings are refused with the field's name."""
+    with pytest.raises(ParameterError, match="reluctance_torque_nm_per_a2"):
+        reluctance_catalogue(value)

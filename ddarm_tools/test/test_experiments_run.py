@@ -94,8 +94,11 @@ def test_torque_calibration_short_form(env, tmp_path):
     while the open-loop servos pass the commander's torque staircase (6 s: 30 deg of joints 2 and 3,
     75 deg of joint 1). `calibrate` recovers the simulated motors: the catalogue's ripple
     harmonics to 0.1 percentage point (the fixture-grid run recovers them to 0.01), kt the same
-    both ways to 0.1 % (the sim's drives are symmetric), the sim's commutation offset (0) to 1 deg el,
-    and the fitted estimate stays within ±2 % of the delivered torque (our estimator target)."""
+    both ways to 0.1 % once the even term is fitted beside it, that term (the identified bl25's
+    reluctance torque, bl35's 0) to 2 % of the catalogue's K_t/I_max (the fit's scale: 0.004 Nm/A²
+    on bl25, a 1 % error in kt± at 6 A), the sim's commutation offset (0) to 1 deg el, and the
+    fitted estimate stays within ±2 % of the delivered torque (our estimator target; without the
+    even term 4.5 % on the identified arm)."""
     from ddarm_description import load_arm
     from ddarm_tools.experiments.definition import arm_name
     experiment = load_experiment("torque_calibration")
@@ -107,6 +110,9 @@ def test_torque_calibration_short_form(env, tmp_path):
         for h in arm.catalogue.motor(j.motor).torque_ripple:
             assert m["ripple_pct"][str(h.per_revolution)] == pytest.approx(100 * h.amplitude, abs=0.1), j.name
         assert m["kt_positive_nm_per_a"] == pytest.approx(m["kt_negative_nm_per_a"], rel=1e-3)
+        motor = arm.catalogue.motor(j.motor)
+        assert m["even_torque_nm_per_a2"] == pytest.approx(
+            motor.reluctance_torque_nm_per_a2, abs=0.02 * motor.kt_nm_per_a / motor.instantaneous_current_a)
         assert abs(m["commutation_offset_deg_el"]) < 1.0 and m["phase_order"] == -1
         assert m["after_max_error_pct"] < 2.0
     assert (result.run_dir / "calibrate" / "calibration.yaml").exists()

@@ -103,7 +103,8 @@ class CalibrationResult:
         lines.append(f"phase order {c.phase_order:+d} (coherence forward {self.coherence[1]:.3f}, "
                      f"reversed {self.coherence[-1]:.3f}), commutation offset "
                      f"{math.degrees(c.commutation_offset_rad):.2f} deg el")
-        lines.append(f"kt+ {c.kt_positive_nm_per_a:.4f} kt- {c.kt_negative_nm_per_a:.4f} Nm/A; ripple "
+        lines.append(f"kt+ {c.kt_positive_nm_per_a:.4f} kt- {c.kt_negative_nm_per_a:.4f} Nm/A, even term "
+                     f"{c.even_torque_nm_per_a2:.4f} Nm/A²; ripple "
                      + ", ".join(f"{h.per_revolution}/rev {100 * h.amplitude:.2f} % @ {h.phase_rad:.3f} rad"
                                  for h in c.ripple))
         return "\n".join(lines)
@@ -201,27 +202,32 @@ def _space_vector_fit(currents_a: np.ndarray, theta: np.ndarray, sign: np.ndarra
 
 
 def _ripple_and_kt(s: np.ndarray, theta: np.ndarray, tau: np.ndarray,
-                   per_revolution: tuple[int, ...]) -> tuple[float, float, tuple[RippleHarmonic, ...]]:
-    """Alternate: Kt_± by least squares through the origin, then the relative ripple by weighted
-    least squares on τ/(kt_± s/1.5) - 1, weighted by (kt_± s/1.5)² so small currents count less."""
+                   per_revolution: tuple[int, ...]) -> tuple[float, float, float, tuple[RippleHarmonic, ...]]:
+    """Alternate: Kt_± and the even term k_e by least squares, τ = kt_± x + k_e i², x the rippled
+    current amplitude s/1.5 k(θ), i = s/1.5 (an even term in a linear fit per direction would tilt
+    each direction's Kt by k_e times the calibration's mean current, and leave an error that grows
+    away from it); then the relative ripple by weighted least squares on (τ - k_e i²)/(kt_± s/1.5) - 1,
+    weighted by (kt_± s/1.5)² so small currents count less."""
     basis = np.concatenate([np.stack([np.cos(n * theta), np.sin(n * theta)], axis=1) for n in per_revolution],
                            axis=1)
     ripple = np.ones_like(theta)
     coef = np.zeros(basis.shape[1])
     pos = s >= 0.0
+    amplitude = s / THREE_PHASE_FACTOR
+    square = amplitude * amplitude
     for _ in range(ALTERNATING_ITERATIONS):
-        x = s / THREE_PHASE_FACTOR * ripple
-        kt_p = float(np.dot(x[pos], tau[pos]) / np.dot(x[pos], x[pos]))
-        kt_n = float(np.dot(x[~pos], tau[~pos]) / np.dot(x[~pos], x[~pos]))
-        base = np.where(pos, kt_p, kt_n) * s / THREE_PHASE_FACTOR
-        coef, *_ = np.linalg.lstsq(base[:, None] * basis, tau - base, rcond=None)
+        x = amplitude * ripple
+        design = np.column_stack([np.where(pos, x, 0.0), np.where(pos, 0.0, x), square])
+        (kt_p, kt_n, even), *_ = np.linalg.lstsq(design, tau, rcond=None)
+        base = np.where(pos, kt_p, kt_n) * amplitude
+        coef, *_ = np.linalg.lstsq(base[:, None] * basis, tau - even * square - base, rcond=None)
         ripple = 1.0 + basis @ coef
     terms = []
     for k, n in enumerate(per_revolution):
         a, b = coef[2 * k], coef[2 * k + 1]
         # a cos(nθ) + b sin(nθ) = A cos(nθ + ψ) with A = hypot(a, b), ψ = atan2(-b, a).
         terms.append(RippleHarmonic(int(n), float(math.hypot(a, b)), float(math.atan2(-b, a))))
-    return kt_p, kt_n, tuple(terms)
+    return float(kt_p), float(kt_n), float(even), tuple(terms)
 
 
 def fit_calibration(data: CalibrationData, motor: MotorSpec, sensors: SensorSpec, joint: str, *,
@@ -245,7 +251,7 @@ def fit_calibration(data: CalibrationData, motor: MotorSpec, sensors: SensorSpec
     if np.any(np.sign(s) != np.sign(tau)):
         raise CalibrationFitError(f"{int(np.sum(np.sign(s) != np.sign(tau)))} loaded samples give a torque "
                                   f"sum of the wrong sign after the phase fit; the run is inconsistent")
-    kt_p, kt_n, ripple = _ripple_and_kt(s, theta, tau, (motor.poles, motor.stator_slots))
+    kt_p, kt_n, even, ripple = _ripple_and_kt(s, theta, tau, (motor.poles, motor.stator_slots))
 
     zero_raw = (nominal.volts(data.zero_current_adc) - offsets) / sensors.current_sense_v_per_a * gains
     largest = max(float(np.max(np.abs(raw.sum(axis=1)))), float(np.max(np.abs(zero_raw.sum(axis=1)))))
@@ -258,7 +264,7 @@ def fit_calibration(data: CalibrationData, motor: MotorSpec, sensors: SensorSpec
         offsets_v=tuple(float(v) for v in offsets), gain_corrections=tuple(float(g) for g in gains),
         phase_order=order, commutation_offset_rad=offset,
         kt_positive_nm_per_a=kt_p, kt_negative_nm_per_a=kt_n, ripple=ripple,
-        residual_threshold_a=threshold,
+        residual_threshold_a=threshold, even_torque_nm_per_a2=even,
         note=f"fitted from {len(tau)} loaded and {len(data.zero_current_adc)} zero-current samples")
     return CalibrationResult(fitted, error_stats(TorqueEstimator(before, sensors), data, loaded),
                              error_stats(TorqueEstimator(fitted, sensors), data, loaded), coherence)

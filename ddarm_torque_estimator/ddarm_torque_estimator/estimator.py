@@ -71,6 +71,10 @@ class Calibration:
     ripple: tuple[RippleHarmonic, ...]
     residual_threshold_a: float
     """|i_a + i_b + i_c| above this is a sensor fault."""
+    even_torque_nm_per_a2: float = 0.0
+    """k_e of the torque's even-in-current term k_e i², i the estimated current amplitude (Nm/A²):
+    what a misadjusted commutation on a salient rotor adds in both directions (the drive model's
+    ``reluctance_torque_nm_per_a2``), which kt± alone fit only at one current."""
     note: str = ""
     checked: bool = field(default=False, repr=False, compare=False)
     """True when built by the file parser, which has checked every field already."""
@@ -193,6 +197,7 @@ class TorqueEstimator:
         self._angle_offset_rad = per_joint([c.commutation_offset_rad for c in calibrations])
         self._kt_positive = per_joint([c.kt_positive_nm_per_a for c in calibrations])
         self._kt_negative = per_joint([c.kt_negative_nm_per_a for c in calibrations])
+        self._even = per_joint([c.even_torque_nm_per_a2 for c in calibrations])
         self._residual_threshold_a = per_joint([c.residual_threshold_a for c in calibrations])
         self._ripple = _ripple_arrays([c.ripple for c in calibrations])
         self._names = ", ".join(c.joint for c in calibrations)
@@ -234,6 +239,8 @@ class TorqueEstimator:
         torque = kt / THREE_PHASE_FACTOR * s
         if self.ripple_compensation:
             torque = torque * _ripple_sum(self._ripple, theta, self._joint)
+        amplitude = s / THREE_PHASE_FACTOR
+        torque = torque + self._even * amplitude * amplitude
         fault = (np.where(bad, FAULT_NONFINITE, 0)
                  | np.where(~bad & (np.abs(residual) > self._residual_threshold_a), FAULT_RESIDUAL, 0)
                  | np.where(~bad & saturated, FAULT_SATURATED, 0)).astype(np.uint8)
@@ -276,7 +283,8 @@ class ResidualPersistence:
 # --- YAML persistence ------------------------------------------------------------------------------
 
 _FIELDS = {"motor", "pole_pairs", "offsets_v", "gain_corrections", "phase_order", "commutation_offset_rad",
-           "kt_positive_nm_per_a", "kt_negative_nm_per_a", "ripple", "residual_threshold_a", "note"}
+           "kt_positive_nm_per_a", "kt_negative_nm_per_a", "ripple", "residual_threshold_a",
+           "even_torque_nm_per_a2", "note"}
 _RIPPLE_FIELDS = {"per_revolution", "amplitude", "phase_rad"}
 
 
@@ -306,7 +314,7 @@ def _parse(joint: str, f: Fields) -> Calibration:
         kt_positive_nm_per_a=f.number("kt_positive_nm_per_a", positive=True),
         kt_negative_nm_per_a=f.number("kt_negative_nm_per_a", positive=True),
         ripple=tuple(ripple), residual_threshold_a=f.number("residual_threshold_a", positive=True),
-        note=f.string("note", ""), checked=True)
+        even_torque_nm_per_a2=f.number("even_torque_nm_per_a2", 0.0), note=f.string("note", ""), checked=True)
 
 
 def _to_mapping(c: Calibration) -> dict[str, Any]:
@@ -320,7 +328,8 @@ def _to_mapping(c: Calibration) -> dict[str, Any]:
         "kt_negative_nm_per_a": number(c.kt_negative_nm_per_a),
         "ripple": [{"per_revolution": h.per_revolution, "amplitude": number(h.amplitude),
                     "phase_rad": number(h.phase_rad)} for h in c.ripple],
-        "residual_threshold_a": number(c.residual_threshold_a), "note": c.note,
+        "residual_threshold_a": number(c.residual_threshold_a),
+        "even_torque_nm_per_a2": number(c.even_torque_nm_per_a2), "note": c.note,
     }
 
 

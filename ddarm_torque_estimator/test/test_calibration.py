@@ -240,3 +240,45 @@ def test_offset_error_through_flow_correction_gives_thesis_size_asymmetry(drifte
     # Calibration (offsets from zero-current samples, fitted commutation) removes it.
     fixed, _ = fig77_ratios(drifted_chain, c, sensors, PERIOD_POSITIONS)
     assert np.max(np.abs(fixed - 1)) < 2e-3
+
+
+def test_an_even_term_is_fitted_beside_kt_and_applied_by_the_estimator(fitted, sensors, motor):
+    """A motor whose torque is kt x + k_e i² (the drive model's reluctance term): the fit recovers
+    kt and k_e to 1e-6 (noise-free, exact model), where a linear fit per direction would tilt kt± by
+    k_e times the current, and the estimator adds k_e i² to what kt gives, i = s/1.5."""
+    from ddarm_torque_estimator.calibration import _ripple_and_kt
+    rng = np.random.default_rng(3)
+    theta = rng.uniform(0.0, 2 * math.pi, 2000)
+    current = rng.choice([-1.0, 1.0], 2000) * rng.uniform(1.0, 8.0, 2000)
+    kt, k_e = 7.6, 0.09
+    s = 1.5 * current
+    tau = kt * current + k_e * current ** 2
+    kt_p, kt_n, even, ripple = _ripple_and_kt(s, theta, tau, (18, 36))
+    assert (kt_p, kt_n, even) == (pytest.approx(kt, rel=1e-6), pytest.approx(kt, rel=1e-6),
+                                  pytest.approx(k_e, rel=1e-6))
+    assert max(h.amplitude for h in ripple) < 1e-6
+    run, result = fitted
+    c = result.calibration
+    assert c.even_torque_nm_per_a2 == pytest.approx(0.0, abs=0.01 * motor.kt_nm_per_a / motor.instantaneous_current_a)
+    # without ripple and with one kt, the estimate without the term is kt i: i follows from it
+    linear = c.with_changes(ripple=(), kt_negative_nm_per_a=c.kt_positive_nm_per_a, even_torque_nm_per_a2=0.0)
+    plain = TorqueEstimator(linear, sensors).estimate(run.adc_counts, run.rotor_angle_rad)
+    with_even = TorqueEstimator(linear.with_changes(even_torque_nm_per_a2=k_e), sensors).estimate(
+        run.adc_counts, run.rotor_angle_rad)
+    i = plain.torque_nm / c.kt_positive_nm_per_a
+    np.testing.assert_allclose(with_even.torque_nm - plain.torque_nm, k_e * i ** 2, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), "x"])
+def test_a_non_finite_even_term_is_refused(fitted, value, tmp_path):
+    """A calibration file's even term is checked like every other field (the field is named)."""
+    import yaml
+
+    from ddarm_torque_estimator.estimator import CalibrationError
+    path = tmp_path / "c.yaml"
+    save_calibrations(path, {"joint2": fitted[1].calibration})
+    data = yaml.safe_load(path.read_text())
+    data["joints"]["joint2"]["even_torque_nm_per_a2"] = value
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(CalibrationError, match="even_torque_nm_per_a2"):
+        load_calibrations(path)
