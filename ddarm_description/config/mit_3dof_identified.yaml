@@ -68,11 +68,10 @@ catalogue_overrides:
       torque_ripple:
       - {per_revolution: 18, amplitude: 0.065713, phase_rad: 0.3}
       - {per_revolution: 36, amplitude: 0.049285, phase_rad: 1.7}
-      reluctance_torque_nm_per_a2: 0.092132
-  sensors: {isolation_gain_v_per_v: 122.43114}
+  sensors: {isolation_gain_v_per_v: 113.69763}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-18T18:10:34Z'
+  fitted_at: '2026-12-18T13:20:07Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   roles: ddarm_tools/config/thesis_roles.yaml
@@ -151,13 +150,12 @@ provenance:
       row: yt.cal.cw
       experiment: torque_calibration
       thesis: 0.223
-      measured: 0.223001
-      value: 4.081038
-      residual_pct: 0.0
+      measured: 0.223033
+      value: 3.789921
+      residual_pct: 0.015
       converged: true
       runs:
-      - {value: 4.081038, measured: 0.223001}
-      fitted_with: [asymmetry]
+      - {value: 3.789921, measured: 0.223033}
     torque_integral:
       sets: 'servo_design.<every joint>.torque_integral_time_factor: the torque PI''s integral time, τ x factor
         (the rule: on the lag τ); with the gain it fixes delay and bandwidth together'
@@ -172,17 +170,3 @@ provenance:
       - {value: 0.377022, measured: 28.599121}
       - {value: 0.349824, measured: 29.850359}
       fitted_with: [torque_gain]
-    asymmetry:
-      sets: 'catalogue_overrides.motors.bl25.reluctance_torque_nm_per_a2 = factor x K_t / I_max: the even-in-current
-        torque k_r |i|^2 of a misadjusted commutation on a salient rotor, as a fraction of the linear torque at
-        the instantaneous current'
-      row: yt.cal.ccw
-      experiment: torque_calibration
-      thesis: 0.26
-      measured: 0.260002
-      value: 0.360516
-      residual_pct: 0.001
-      converged: true
-      runs:
-      - {value: 0.360516, measured: 0.260002}
-      fitted_with: [adc_gain]

@@ -1,6 +1,7 @@
 """CI's end-to-end short forms: the graph up (sim, servos, commander, recorder as processes),
 recorded, stopped, analysed; metrics checked against physical claims with stated tolerances."""
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -89,34 +90,55 @@ def test_torque_step_short_form(env, tmp_path):
     assert "not subscribed" not in (result.run_dir / "logs" / "sim.log").read_text()
 
 
-def test_torque_calibration_short_form(env, tmp_path):
+@pytest.mark.parametrize("reluctance_nm_per_a2", [None, 0.0921])
+def test_torque_calibration_short_form(env, tmp_path, reluctance_nm_per_a2):
     """The estimator calibrated from a bag of the ROS graph: the fixture turns every joint slowly
     while the open-loop servos pass the commander's torque staircase (6 s: 30 deg of joints 2 and 3,
     75 deg of joint 1). `calibrate` recovers the simulated motors: the catalogue's ripple
     harmonics to 0.1 percentage point (the fixture-grid run recovers them to 0.01), kt the same
-    both ways to 0.1 % once the even term is fitted beside it, that term (the identified bl25's
-    reluctance torque, bl35's 0) to 2 % of the catalogue's K_t/I_max (the fit's scale: 0.004 Nm/A²
-    on bl25, a 1 % error in kt± at 6 A), the sim's commutation offset (0) to 1 deg el, and the
-    fitted estimate stays within ±2 % of the delivered torque (our estimator target; without the
-    even term 4.5 % on the identified arm)."""
+    both ways to 0.1 % once the even term is fitted beside it, that term to 2 % of the motor's
+    K_t/I_max (0.005 Nm/A² on bl25: a 1 % error in kt± at the staircase's 6 A), the sim's
+    commutation offset (0) to 1 deg el, and the fitted estimate stays within ±2 % of the delivered
+    torque (our estimator target). On the shipped set (no even term) and on it with bl25's
+    reluctance term at the size fig. 7-7's CCW row asks for (docs/IDENTIFICATION.md: a kt± fit
+    alone then leaves the estimate 4.5 % off); the CW/CCW slopes then differ by the term."""
+    import yaml
+
     from ddarm_description import load_arm
+    from ddarm_description.params import resolve_arm_path
     from ddarm_tools.experiments.definition import arm_name
     experiment = load_experiment("torque_calibration")
+    arm_ref = arm_name(experiment)
+    if reluctance_nm_per_a2 is not None:
+        data = yaml.safe_load(resolve_arm_path(arm_ref).read_text())
+        data["name"] = "with_reluctance"
+        data.setdefault("catalogue_overrides", {}).setdefault("motors", {}).setdefault("bl25", {})[
+            "reluctance_torque_nm_per_a2"] = reluctance_nm_per_a2
+        arm_ref = str(tmp_path / "with_reluctance.yaml")
+        (tmp_path / "with_reluctance.yaml").write_text(yaml.safe_dump(data))
+        experiment = replace(experiment, sim={**experiment.sim, "arm": arm_ref})
     result = run_experiment(experiment, tmp_path, short=True, env=env)
     joints = result.metrics["analyses"]["calibrate"]["joints"]
-    arm = load_arm(arm_name(experiment))               # the simulated set's ripple (identified: fitted)
+    arm = load_arm(arm_ref)               # the simulated set's ripple (identified: fitted)
     for j in arm.params.joints:
         m = joints[j.name]
-        for h in arm.catalogue.motor(j.motor).torque_ripple:
+        motor = arm.catalogue.motor(j.motor)
+        for h in motor.torque_ripple:
             assert m["ripple_pct"][str(h.per_revolution)] == pytest.approx(100 * h.amplitude, abs=0.1), j.name
         assert m["kt_positive_nm_per_a"] == pytest.approx(m["kt_negative_nm_per_a"], rel=1e-3)
-        motor = arm.catalogue.motor(j.motor)
         assert m["even_torque_nm_per_a2"] == pytest.approx(
             motor.reluctance_torque_nm_per_a2, abs=0.02 * motor.kt_nm_per_a / motor.instantaneous_current_a)
         assert abs(m["commutation_offset_deg_el"]) < 1.0 and m["phase_order"] == -1
         assert m["after_max_error_pct"] < 2.0
     assert (result.run_dir / "calibrate" / "calibration.yaml").exists()
     assert set(result.rows) == {"yt.cal.cw", "yt.cal.ccw"}
+    ratio = result.rows["yt.cal.ccw"] / result.rows["yt.cal.cw"]
+    # fig. 7-7's joint is bl25: symmetric to the regression's noise without the term, and about the
+    # thesis's 1.166 with it (1.162 in the full-length run: docs/IDENTIFICATION.md)
+    if reluctance_nm_per_a2 is None:
+        assert ratio == pytest.approx(1.0, abs=0.005)
+    else:
+        assert 1.12 < ratio < 1.21
 
 
 def test_step_short_form_composed_in_one_process(env, tmp_path):

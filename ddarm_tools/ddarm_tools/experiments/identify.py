@@ -54,8 +54,6 @@ class Unknown:
     bounds: tuple[float, float]
     apply: Apply
     describes: str
-    start: float = 1.0
-    """First value tried when the base set has no fitted one (a factor on the catalogue: 1)."""
 
 
 @dataclass(frozen=True)
@@ -222,16 +220,6 @@ def _ripple(motor: str) -> Apply:
     return apply
 
 
-def _reluctance(motor: str) -> Apply:
-    """k_r = value × K_t / I_max: the even term at the instantaneous current, as a fraction of the
-    linear one (the catalogue's limit is 1)."""
-    def apply(data: dict[str, Any], value: float) -> None:
-        m = _motors_yaml()["motors"][motor]
-        k_r = value * m["peak_torque_nm"] / m["instantaneous_current_a"] ** 2
-        _set(data, ("catalogue_overrides", "motors", motor, "reluctance_torque_nm_per_a2"), round(k_r, 6))
-    return apply
-
-
 UNKNOWNS: tuple[Fit, ...] = (
     Unknown("pv_speed", "yt.step.delay.pv", "step_pv", -1.0, (0.05, 2.0),
             _servo_factor(JOINTS, "pv_speed_factor"),
@@ -257,24 +245,13 @@ UNKNOWNS: tuple[Fit, ...] = (
         jacobian=((-1.0, 0.7), (1.0, -1.3))),
     Unknown("ripple", "yt.ripple.raw", "torque_ripple", 1.0, (0.1, 10.0), _ripple("bl25"),
             "catalogue_overrides.motors.bl25.torque_ripple: every Kt(θ) harmonic's amplitude times the factor"),
-    Coupled("calibration", (
-        Unknown("adc_gain", "yt.cal.cw", "torque_calibration", 1.0, (0.1, 10.0), _isolation_gain,
-                "catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator's ADC path gain times the "
-                "factor (the servo's own current signal, the amplifier's K_i feedback, is not this path)"),
-        Unknown("asymmetry", "yt.cal.ccw", "torque_calibration", 0.08, (0.01, 1.0), _reluctance("bl25"),
-                "catalogue_overrides.motors.bl25.reluctance_torque_nm_per_a2 = factor x K_t / I_max: the "
-                "even-in-current torque k_r |i|^2 of a misadjusted commutation on a salient rotor, as a "
-                "fraction of the linear torque at the instantaneous current",
-                # (ratio - 1)/(ratio + 1) of the thesis's 1.166 is k_r |i| / K_t at fig. 7-7's mean
-                # current, about 6.4 A of bl25's 30 A at the 60 Nm staircase: 0.0766 x 30 / 6.4
-                start=0.36)),
-        # the ADC gain scales both slopes; the even term adds torque one way and takes it the other,
-        # k_r |i| / K_t ≈ 0.08 at fig. 7-7's currents (a 36 s run with k_r = 0.09 Nm/A²: CW −7 %, CCW +8 %)
-        jacobian=((1.0, -0.07), (1.0, 0.08))),
+    Unknown("adc_gain", "yt.cal.cw", "torque_calibration", 1.0, (0.1, 10.0), _isolation_gain,
+            "catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator's ADC path gain times the factor "
+            "(the servo's own current signal, the amplifier's K_i feedback, is not this path)"),
 )
 """In fitting order (a Coupled group is fitted at once). The servo loops come first (the ripple's
-row depends on how joint 3 is moved); the ADC gain and the CW/CCW asymmetry last, since the gain
-changes only what the estimator sees, and their run's calibration is the identified set's."""
+row depends on how joint 3 is moved); the ADC gain last, since it changes only what the estimator
+sees and its run's calibration is the identified set's."""
 
 
 def parts(fit: Fit) -> tuple[Unknown, ...]:
@@ -350,7 +327,7 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
 
         # an identified base starts each unknown from its fitted value (a refit confirms it in one run)
         records = [earlier_records.get(u.name, {}) for u in group]
-        start = [r["value"] if r.get("converged") else u.start for u, r in zip(group, records)]
+        start = [r["value"] if r.get("converged") else 1.0 for r in records]
         targets = [seeds[u.row] for u in group]
         if isinstance(fit, Coupled):
             results = fit_vector(measure, targets, start, [list(r) for r in fit.jacobian],
