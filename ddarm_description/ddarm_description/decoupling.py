@@ -9,6 +9,16 @@ coupler, 5 coupler, 6 forearm), lateral offsets y_i and mass-centre distances g_
 
 With the thesis's y2 = y6 = -a2, y3 = y5 = +a3, y4 = -a3 these are the rows of (6.4); c13 also
 carries the link-3 term m3 a3 g3 that the thesis drops by assuming g3 = 0 (SOURCES §3B-7).
+
+A mass centre off its link's axis by n_i (``com_normal_m``, in the plane, towards the axis turned
+by +90°; the thesis's links have none) adds the terms in quadrature:
+
+    G12 += d12 cos α2,  d12 = m2 y2 n2 + m4 y4 n4 + m5 y5 n5
+    G13 += d13 cos α3,  d13 = m3 y3 n3 + m6 y6 n6
+    G23 += s23 sin(α3 - α2),  s23 = m5 l3 n5 + m4 l3 n4 - m6 l2 n6
+
+so a balance error across the forearm couples joints 2 and 3 most where (6.1)'s c23 term vanishes,
+at α3 - α2 = ±90° (test ``test_off_axis_mass_centres_add_the_quadrature_terms``).
 """
 from __future__ import annotations
 
@@ -24,9 +34,12 @@ class DecouplingResiduals:
     c13: float | None
     c23: float
     ratio_6_5: float | None   # (m6/m4)(l2/g4)(a2/a3); 2 when decoupled with identical links 4, 5
+    d12: float | None = None  # the terms of mass centres off their links' axes (module docstring)
+    d13: float | None = None
+    s23: float = 0.0
 
     def max_abs(self) -> float:
-        return max(abs(c) for c in (self.c12, self.c13, self.c23) if c is not None)
+        return max(abs(c) for c in (self.c12, self.c13, self.c23, self.d12, self.d13, self.s23) if c is not None)
 
 
 def decoupling_residuals(params: ArmParameters) -> DecouplingResiduals:
@@ -41,10 +54,14 @@ def decoupling_residuals(params: ArmParameters) -> DecouplingResiduals:
     c13 = (cr.mass_kg * cr.lateral_m * cr.com_m + m4 * y4 * l3 + co.mass_kg * co.lateral_m * l3
            + fa.mass_kg * fa.lateral_m * fa.com_m)
     c23 = co.mass_kg * l3 * co.com_m + fa.mass_kg * l2 * fa.com_m - m4 * l3 * g4
+    n4 = cc.com_normal_m if cc is not None else 0.0
+    d12 = up.mass_kg * up.lateral_m * up.com_normal_m + m4 * y4 * n4 + co.mass_kg * co.lateral_m * co.com_normal_m
+    d13 = cr.mass_kg * cr.lateral_m * cr.com_normal_m + fa.mass_kg * fa.lateral_m * fa.com_normal_m
+    s23 = co.mass_kg * l3 * co.com_normal_m + m4 * l3 * n4 - fa.mass_kg * l2 * fa.com_normal_m
     ratio = None
     if cc is not None and g4 != 0.0 and co.lateral_m != 0.0:
         a2, a3 = -fa.lateral_m, co.lateral_m
         ratio = (fa.mass_kg / m4) * (l2 / g4) * (a2 / a3)
     if not params.base_yaw:
-        return DecouplingResiduals(None, None, c23, None)
-    return DecouplingResiduals(c12, c13, c23, ratio)
+        return DecouplingResiduals(None, None, c23, None, s23=s23)
+    return DecouplingResiduals(c12, c13, c23, ratio, d12, d13, s23)

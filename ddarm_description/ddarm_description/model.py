@@ -2,9 +2,10 @@
 
 Every arm is a base pivot with two absolute planar link angles ``θ = T q_planar`` (T = identity
 except for the serial arm, whose second joint is relative), optionally turned by a base yaw.
-Each rigid body's mass centre is a sum of ``length · e(θ_k)`` terms in the plane plus a constant
-offset, and its orientation follows one planar angle (or none), so the closed parallelogram is
-described by independent coordinates and G(q) is the closed chain's joint-space inertia.
+Each rigid body's mass centre is a sum of ``length · e(θ_k + φ)`` terms in the plane (φ = 0 along
+a link, π/2 across it) plus a constant offset, and its orientation follows one planar angle (or
+none), so the closed parallelogram is described by independent coordinates and G(q) is the closed
+chain's joint-space inertia.
 
 Frames: the *mechanism frame* has x radial, y lateral (the planar joint axes), z up; a positive
 planar angle turns x towards z, i.e. a rotation about -y. Horizontal-plane arms are the same
@@ -34,7 +35,7 @@ class Body:
     name: str
     link: str                                # the URDF link that carries this body
     mass_kg: float
-    terms: tuple[tuple[int, float], ...]     # planar mass centre = Σ length · e(θ[index])
+    terms: tuple[tuple[int, float, float], ...]  # planar mass centre = Σ length · e(θ[index] + phase)
     offset_m: tuple[float, float, float]     # constant part in the mechanism frame, before yaw
     orientation: int | None                  # planar angle the body turns with; None: only yaw
     inertia_kg_m2: np.ndarray                # 3x3, body frame (x along link, y joint axis)
@@ -113,6 +114,10 @@ class ArmModel:
             link = p.role(role)
             if link is None:
                 return None
+            # (index, length) along a link; the link's own mass centre may also sit across its axis
+            terms = [(index, length, 0.0) for index, length in terms]
+            if link.com_normal_m:
+                terms.append((orientation, link.com_normal_m, 0.5 * math.pi))
             bodies.append(Body(link.name, carrier or link.name, link.mass_kg, tuple(terms),
                                (0.0, link.lateral_m, h), orientation, np.diag(link.inertia_kg_m2)))
             return link
@@ -127,12 +132,12 @@ class ArmModel:
                 link_body("counter_coupler", [(1, cr.length_m), (0, -p.role("counter_coupler").com_m)], 0,
                           carrier=p.role("coupler").name)
             fa = link_body("forearm", [(0, up.length_m), (1, p.role("forearm").com_m)], 1)
-            tip_terms = ((0, up.length_m), (1, fa.length_m))
+            tip_terms = ((0, up.length_m, 0.0), (1, fa.length_m, 0.0))
             tip_lateral = fa.lateral_m
         else:
             prox = link_body("proximal", [(0, p.role("proximal").com_m)], 0)
             dist = link_body("distal", [(0, prox.length_m), (1, p.role("distal").com_m)], 1)
-            tip_terms = ((0, prox.length_m), (1, dist.length_m))
+            tip_terms = ((0, prox.length_m, 0.0), (1, dist.length_m, 0.0))
             tip_lateral = dist.lateral_m
 
         if p.base is not None:
@@ -178,8 +183,9 @@ class ArmModel:
 
     def _planar_point(self, terms, offset, theta):
         point = np.array(offset, dtype=theta.dtype)
-        for index, length in terms:
-            point = point + length * np.array([np.cos(theta[index]), 0 * theta[index], np.sin(theta[index])])
+        for index, length, phase in terms:
+            angle = theta[index] + phase
+            point = point + length * np.array([np.cos(angle), 0 * angle, np.sin(angle)])
         return point
 
     def _point_jacobian(self, terms, offset, q):
@@ -191,8 +197,9 @@ class ArmModel:
         first = 1 if self._yaw else 0
         if self._yaw:
             jac[:, 0] = np.array([-local[1], local[0], 0 * local[0]]) @ rz.T
-        for index, length in terms:
-            d = length * np.array([-np.sin(theta[index]), 0 * theta[index], np.cos(theta[index])])
+        for index, length, phase in terms:
+            angle = theta[index] + phase
+            d = length * np.array([-np.sin(angle), 0 * angle, np.cos(angle)])
             jac[:, first:] += np.outer(rz @ d, self._transform[index])
         return self._r0 @ rz @ local, self._r0 @ jac
 
@@ -366,7 +373,7 @@ class ArmModel:
         target = np.asarray(target, float)
         if not np.all(np.isfinite(target)):
             raise UnreachableError(f"{self.name}: target must be finite, got {target}")
-        (_, l1), (_, l2) = self._tip_terms
+        (_, l1, _), (_, l2, _) = self._tip_terms
         lateral, height = self._tip_offset[1], self._tip_offset[2]
         if self._yaw:
             if target.shape != (3,):

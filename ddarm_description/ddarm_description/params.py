@@ -40,6 +40,9 @@ class LinkParams:
     com_m: float
     lateral_m: float
     inertia_kg_m2: tuple[float, float, float]
+    com_normal_m: float = 0.0
+    """Mass centre off the link's axis in the arm's plane (m), towards the axis turned by +90°
+    (a real link's balance error across its axis; 0 in every design set)."""
 
 
 @dataclass(frozen=True)
@@ -169,10 +172,11 @@ def _link(name: str, f: Fields, kind: str) -> LinkParams | BaseParams:
         f.unknown_keys({"role", "mass_kg", "com_xyz_m", "inertia_kg_m2"})
         return BaseParams(name, f.number("mass_kg", positive=True), f.numbers("com_xyz_m", 3),
                           _check_inertia(f, "inertia_kg_m2"))
-    f.unknown_keys({"role", "length_m", "mass_kg", "com_m", "lateral_m", "inertia_kg_m2"})
+    f.unknown_keys({"role", "length_m", "mass_kg", "com_m", "com_normal_m", "lateral_m", "inertia_kg_m2"})
     return LinkParams(name=name, role=role, length_m=f.number("length_m", positive=True),
                       mass_kg=f.number("mass_kg", positive=True), com_m=f.number("com_m"),
-                      lateral_m=f.number("lateral_m", 0.0), inertia_kg_m2=_check_inertia(f, "inertia_kg_m2"))
+                      lateral_m=f.number("lateral_m", 0.0), inertia_kg_m2=_check_inertia(f, "inertia_kg_m2"),
+                      com_normal_m=f.number("com_normal_m", 0.0))
 
 
 def _joint(name: str, f: Fields) -> JointParams:

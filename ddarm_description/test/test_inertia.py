@@ -198,3 +198,59 @@ def test_bad_joint_vector_length_rejected():
     arm = load_arm("mit_3dof")
     with pytest.raises(ValueError, match="length 3"):
         arm.inertia_matrix(np.zeros(2))
+
+
+def _with_normals(name: str, normals: dict[str, float]):
+    import dataclasses
+
+    from ddarm_description import ArmModel, load_arm_parameters
+    params = load_arm_parameters(name)
+    links = {k: dataclasses.replace(v, com_normal_m=normals[k]) if k in normals else v
+             for k, v in params.links.items()}
+    return ArmModel.from_params(dataclasses.replace(params, links=links))
+
+
+def test_off_axis_mass_centres_add_the_quadrature_terms():
+    """Every planar link's mass centre moved across its axis (com_normal_m, on top of the
+    unbalanced set's along-axis errors): G's off-diagonal terms are the module docstring's
+    c cos/sin + d cos/sin forms at any configuration, to 1e-12 kg m² (closed forms, no fit)."""
+    arm = _with_normals("mit_3dof_unbalanced", {"link2": 0.011, "link3": -0.02, "link4": 0.013,
+                                                "link5": -0.007, "link6": 0.014})
+    r = decoupling_residuals(arm.params)
+    assert min(abs(r.d12), abs(r.d13), abs(r.s23)) > 1e-4
+    for q in random_configurations(arm, 20, seed=11):
+        g = arm.inertia_matrix(q)
+        assert g[0, 1] == pytest.approx(r.c12 * np.sin(q[1]) + r.d12 * np.cos(q[1]), abs=1e-12)
+        assert g[0, 2] == pytest.approx(r.c13 * np.sin(q[2]) + r.d13 * np.cos(q[2]), abs=1e-12)
+        assert g[1, 2] == pytest.approx(r.c23 * np.cos(q[2] - q[1]) + r.s23 * np.sin(q[2] - q[1]), abs=1e-12)
+
+
+def test_a_forearm_mass_centre_across_its_axis_couples_most_at_a_right_angle():
+    """The balanced arm with only the forearm's mass centre 14 mm across its axis: G23 =
+    −m6 l2 n6 sin(α3 − α2), largest at 90° between the links and zero when they are in line; its
+    weight adds m6 g n6 cos(α3 + 90°) to joint 3's gravity torque (1e-9 Nm)."""
+    arm = _with_normals("mit_3dof", {"link6": 0.014})
+    p = arm.params
+    fa, up = p.links["link6"], p.links["link2"]
+    for rel in (90.0, 95.0, 140.0, 180.0):
+        q = np.radians([0.0, 90.0, 90.0 - rel])
+        assert arm.inertia_matrix(q)[1, 2] == pytest.approx(
+            -fa.mass_kg * up.length_m * 0.014 * np.sin(q[2] - q[1]), abs=1e-12)
+    q = np.radians([0.0, 90.0, -30.0])
+    balanced = _with_normals("mit_3dof", {}).gravity_torque(q)[2]
+    assert arm.gravity_torque(q)[2] == pytest.approx(
+        balanced + fa.mass_kg * p.gravity_m_s2 * 0.014 * np.cos(q[2] + np.pi / 2), abs=1e-9)
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), "x"])
+def test_a_non_finite_off_axis_mass_centre_is_refused(tmp_path, value):
+    import yaml
+
+    from ddarm_description.errors import ParameterError
+    from ddarm_description.params import load_arm_parameters, resolve_arm_path
+    data = yaml.safe_load(resolve_arm_path("mit_3dof").read_text())
+    data["links"]["link6"]["com_normal_m"] = value
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ParameterError, match="com_normal_m"):
+        load_arm_parameters(str(path))

@@ -324,3 +324,27 @@ def test_the_model_gravity_holds_the_arm_still_balanced_or_not(name):
         moved, speed = m.state()
     np.testing.assert_allclose(moved, q, atol=1e-7)
     np.testing.assert_allclose(speed, 0.0, atol=1e-5)
+
+
+def test_linkage_with_mass_centres_off_their_axes_matches_the_model():
+    """The URDF places a mass centre across its link's axis where the model does: with the forearm's
+    14 mm and the crank's 20 mm off axis, the gravity feed-forward holds the arm still (1e-7 rad
+    over 200 steps, as above) and each step's acceleration under joint-3 torque matches the model
+    at the per-step tolerance."""
+    import dataclasses
+
+    from ddarm_description import ArmModel, load_arm_parameters
+    params = load_arm_parameters("mit_3dof")
+    links = dict(params.links)
+    links["link6"] = dataclasses.replace(links["link6"], com_normal_m=0.014)
+    links["link3"] = dataclasses.replace(links["link3"], com_normal_m=0.02)
+    model = ArmModel.from_params(dataclasses.replace(params, links=links))
+    q = np.radians([0.0, 90.0, -5.0])
+    with Mechanism(model) as m:
+        m.reset(q)
+        for _ in range(200):
+            m.step(model.gravity_torque(q))
+        moved, _ = m.state()
+        np.testing.assert_allclose(moved, q, atol=1e-7)
+        errors = _step_errors(model, m, q, lambda k: model.gravity_torque(q) + np.array([0.0, 0.0, 20.0]), 20)
+    assert np.max(np.abs(errors)) < STEP_TOL_RAD_S2

@@ -34,10 +34,13 @@ yt.cal.cw: >-
   1.2 V/A). At that gain the ±10 V ADC clips above about 8.8 A of phase current (67 Nm on bl25, 116
   Nm on bl35).
 yt.cal.ccw: >-
-  Not fitted: CCW/CW is 1.000 in our chain against the thesis's 1.166. A commutation misadjustment
-  alone scales both directions alike (cos of the error); our chain shows the thesis's asymmetry only
-  with isolation offsets left in the currents, which the calibration removes
-  (docs/TORQUE_ESTIMATOR.md §4). The one even-in-current term it needs is not in the drive model.
+  Fitted and not kept: CCW/CW is 1.000 in our chain against the thesis's 1.166. The drive model has
+  the one even-in-current term it needs (the reluctance torque of a misadjusted commutation,
+  docs/DRIVE_MODEL.md), and fitted with the ADC gain it puts both slopes on the thesis at 0.0921
+  Nm/A² on bl25; but at that size it drifts joint 3 in the bandwidth chirp (0.67 Hz against 3.1) and
+  moves k_m to -20 %, so the identified set keeps it at 0 (docs/IDENTIFICATION.md, "What is not
+  fitted"). Without it our chain shows the asymmetry only with isolation offsets left in the
+  currents, which the calibration removes (docs/TORQUE_ESTIMATOR.md §4).
 yt.ripple.raw: >-
   Fitted: the bl25's Kt(theta) harmonics at 1.643 times the catalogue's chosen 4 % + 3 % (6.6 % pole
   + 4.9 % slot).
