@@ -81,6 +81,7 @@ def test_every_unknown_writes_a_set_that_loads_and_changes_what_it_says(tmp_path
     for h, h0 in zip(arm.catalogue.motor("bl25").torque_ripple, ideal.catalogue.motor("bl25").torque_ripple):
         assert h.amplitude == pytest.approx(0.5 * h0.amplitude) and h.phase_rad == h0.phase_rad
     assert arm.catalogue.motor("bl35") == ideal.catalogue.motor("bl35")
+    assert arm.params.role("forearm").com_normal_m == 0.5 and ideal.params.role("forearm").com_normal_m == 0.0
 
 
 def test_a_validation_row_cannot_be_fitted(tmp_path):
@@ -151,3 +152,34 @@ def test_candidates_estimate_with_the_base_sets_calibration_and_the_coupled_fit_
     assert record["torque_gain"]["fitted_with"] == ["torque_integral"] and record["torque_gain"]["converged"]
     # the records of the unknowns not refitted are kept
     assert record["pv_speed"]["row"] == "yt.step.delay.pv"
+
+
+def test_one_value_fitted_to_two_rows_in_db_meets_their_mean(tmp_path, monkeypatch):
+    """The forearm's balance against the two 95° coupling rows (−48 and −31 dB): a fake runner
+    answers a linear coupling, 20 log10(n) plus a fixed offset per row that leaves the two rows
+    2 dB further apart than the thesis's. One value cannot meet both: the fit meets their mean
+    (the rows' geometric mean as ratios) within the tolerance, each row 1 dB off the other way,
+    and the provenance records both rows."""
+    import math
+    from types import SimpleNamespace
+
+    from ddarm_tools.experiments import runner
+    offsets = {"coupling_m2m1_95_0p5hz": ("yt.t72.m2m1.95.0p5hz", -48.0 - 1.0 - 20 * math.log10(0.02)),
+               "coupling_m2m1_95_5hz": ("yt.t72.m2m1.95.5hz", -31.0 + 1.0 - 20 * math.log10(0.02))}
+
+    def fake_run(experiment, out_root, short, composed):
+        data = yaml.safe_load(open(experiment.sim["arm"]))
+        n = data["links"]["link6"]["com_normal_m"]
+        row, offset = offsets[experiment.name]
+        run_dir = tmp_path / f"{experiment.name}-{n}"
+        run_dir.mkdir()
+        return SimpleNamespace(rows={row: 20 * math.log10(n) + offset}, run_dir=run_dir)
+    monkeypatch.setattr(runner, "run_experiment", fake_run)
+    (balance,) = [f for f in idf.UNKNOWNS if f.name == "forearm_balance"]
+    result = idf.identify("mit_3dof", "x", [balance], tmp_path, True, False, 0.01, 6, log=lambda _line: None)
+    record = result.data["provenance"]["unknowns"]["forearm_balance"]
+    assert record["converged"] and record["value"] == pytest.approx(0.02, rel=0.01)
+    assert abs(record["residual_db"]) < 0.1
+    assert record["rows"]["yt.t72.m2m1.95.0p5hz"]["measured"] == pytest.approx(-49.0, abs=0.1)
+    assert record["rows"]["yt.t72.m2m1.95.5hz"]["measured"] == pytest.approx(-30.0, abs=0.1)
+    assert result.data["links"]["link6"]["com_normal_m"] == record["value"]

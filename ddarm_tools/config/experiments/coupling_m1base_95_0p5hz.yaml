@@ -1,6 +1,6 @@
 name: coupling_m1base_95_0p5hz
 description: >
-  Table 7-II coupling on mit_3dof: motor 1 (joint 2) drives, the base (joint 1) is free, configuration alpha2 - alpha1 = 95 deg in the
+  Table 7-II coupling on mit_3dof: motor 1 (joint 2) drives, the base (joint 1) is not servoed (its servo's velocity loop only, -K_v q', as for joint 2 in the motor 2 -> motor 1 rows), configuration alpha2 - alpha1 = 95 deg in the
   thesis's naming (here lower arm at 90 deg, forearm at -5 deg); a 0.1 rad sine at
   0.5 Hz on the active joint (PV law), joint3 holding. Passive-to-active ratio in dB at the excitation frequency (sine fit; the thesis used peak to
   peak, which a drifting passive axis inflates), on the ground-truth angles: the decoupled
@@ -8,8 +8,9 @@ description: >
 source: "YT §7.4, Table 7-II"
 duration_s: 6.0
 short_duration_s: 4.0
-sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 90.0, -5.0], passive_joints: [joint1]}
+sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 90.0, -5.0]}
 servos:
+  joint1: {mode: passive, passive_velocity_loop: true, reference_source: topic}
   joint2: {mode: position, reference_source: commander}
   joint3: {mode: hold, reference_source: topic}
 commander: {profile: sine, start: immediate, amplitude: [0.0, 0.1, 0.0], frequency_hz: 0.5, duration_s: 6.0}

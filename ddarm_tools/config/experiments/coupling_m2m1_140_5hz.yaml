@@ -3,9 +3,10 @@ description: >
   Table 7-II coupling on mit_3dof: motor 2 (joint 3) drives, motor 1 (joint 2) is not servoed,
   configuration alpha2 - alpha1 = 140 deg in the thesis's naming (here lower arm at 90 deg,
   forearm at -50 deg); a 0.08 rad sine at 5 Hz on joint 3 (PV law), the base holding.
-  Joint 2 sits in the vertical plane, so its passive mode outputs only the arm model's gravity
-  torque at its measured angle (a counterbalance, no feedback): free, it would fall within a
-  second. Passive-to-active ratio in dB at the excitation frequency (sine fit; peak to peak, the
+  Joint 2 sits in the vertical plane: its passive mode outputs the arm model's gravity torque
+  at its measured angle and the PV law's velocity loop, -K_v q', with no position feedback (the
+  reading of 'not servoing' that reads like the thesis, docs/IDENTIFICATION.md); with the
+  gravity torque alone it would drift, free it would fall within a second. Passive-to-active ratio in dB at the excitation frequency (sine fit; peak to peak, the
   thesis's measure, is dominated by the slow drift of an axis held only against gravity), on the
   ground-truth angles.
 source: "YT §7.4, Table 7-II"
@@ -14,7 +15,7 @@ short_duration_s: 1.0
 sim: {arm: mit_3dof_identified, initial_positions_deg: [0.0, 90.0, -50.0]}
 servos:
   joint1: {mode: hold, reference_source: topic}
-  joint2: {mode: passive, passive_gravity_compensation: true, reference_source: topic}
+  joint2: {mode: passive, passive_gravity_compensation: true, passive_velocity_loop: true, reference_source: topic}
   joint3: {mode: position, reference_source: commander}
 commander: {profile: sine, start: immediate, amplitude: [0.0, 0.0, 0.08], frequency_hz: 5.0, duration_s: 2.0}
 analyses:

@@ -54,6 +54,23 @@ class Unknown:
     bounds: tuple[float, float]
     apply: Apply
     describes: str
+    also: tuple[tuple[str, str], ...] = ()
+    """More (row, experiment) pairs the value fits together with ``row``: one value, several rows,
+    fitted on their geometric mean (least squares in log, i.e. in dB: a value that scales every row
+    alike, as a linear coupling does, meets their mean exactly and splits the rest)."""
+    db: bool = False
+    """The rows are in dB: fitted as the amplitude ratios 10^(dB/20)."""
+    start: float = 1.0
+    """First value tried when the base set has none fitted (a factor on the catalogue: 1)."""
+
+    @property
+    def pairs(self) -> tuple[tuple[str, str], ...]:
+        return ((self.row, self.experiment),) + self.also
+
+    def combined(self, rows: dict[str, float]) -> float:
+        """The one number fitted: the row, or the geometric mean of the rows (as ratios if in dB)."""
+        values = [10.0 ** (rows[r] / 20.0) if self.db else rows[r] for r, _ in self.pairs]
+        return math.exp(sum(math.log(v) for v in values) / len(values))
 
 
 @dataclass(frozen=True)
@@ -220,6 +237,13 @@ def _ripple(motor: str) -> Apply:
     return apply
 
 
+def _link_field(role: str, key: str) -> Apply:
+    def apply(data: dict[str, Any], value: float) -> None:
+        name = next(n for n, link in data["links"].items() if link.get("role") == role)
+        _set(data, ("links", name, key), round(value, 6))
+    return apply
+
+
 UNKNOWNS: tuple[Fit, ...] = (
     Unknown("pv_speed", "yt.step.delay.pv", "step_pv", -1.0, (0.05, 2.0),
             _servo_factor(JOINTS, "pv_speed_factor"),
@@ -248,10 +272,20 @@ UNKNOWNS: tuple[Fit, ...] = (
     Unknown("adc_gain", "yt.cal.cw", "torque_calibration", 1.0, (0.1, 10.0), _isolation_gain,
             "catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator's ADC path gain times the factor "
             "(the servo's own current signal, the amplifier's K_i feedback, is not this path)"),
+    Unknown("forearm_balance", "yt.t72.m2m1.95.0p5hz", "coupling_m2m1_95_0p5hz", 1.0, (0.0005, 0.1),
+            _link_field("forearm", "com_normal_m"),
+            "links.<forearm>.com_normal_m (m): the forearm's mass centre across its axis, which couples joints "
+            "2 and 3 as -m6 l2 n6 sin(α3 - α2), largest near the 95° configuration where (6.1)'s along-axis "
+            "term vanishes; the passive joint in its velocity loop (the coupling experiments)",
+            also=(("yt.t72.m2m1.95.5hz", "coupling_m2m1_95_5hz"),), db=True,
+            # the along-axis trial put both 95° rows within 1.5 dB at g6 = 160 mm (docs/IDENTIFICATION.md):
+            # across the axis the same G23 takes 160 mm x |cos 95°| / sin 95° = 14 mm
+            start=0.014),
 )
 """In fitting order (a Coupled group is fitted at once). The servo loops come first (the ripple's
 row depends on how joint 3 is moved); the ADC gain last, since it changes only what the estimator
-sees and its run's calibration is the identified set's."""
+sees and its run's calibration is the identified set's; the forearm's balance after it (the
+coupling rows read the servos' loops, not the other way round)."""
 
 
 def parts(fit: Fit) -> tuple[Unknown, ...]:
@@ -291,10 +325,11 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
     seeds = seed_values()
     roles, _ = load_roles(tools_config_dir() / ROLES_FILE, list(seeds))
     for u in scalar_unknowns(tuple(fits)):
-        role = roles.get(u.row)
-        if role is None or role.role != "fit":
-            raise FitError(f"{u.name}: row {u.row} is declared {role.role if role else 'nowhere'} in "
-                           f"thesis_roles.yaml, not fit: it cannot fix a parameter")
+        for row, _ in u.pairs:
+            role = roles.get(row)
+            if role is None or role.role != "fit":
+                raise FitError(f"{u.name}: row {row} is declared {role.role if role else 'nowhere'} in "
+                               f"thesis_roles.yaml, not fit: it cannot fix a parameter")
     base = yaml.safe_load(resolve_arm_path(base_name).read_text())
     earlier = base.get("provenance") or {}
     earlier_records = earlier.get("unknowns", {})
@@ -306,12 +341,13 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
     chosen_runs: dict[str, Path] = {}
     for fit in fits:
         group = parts(fit)
-        experiments = {u.experiment: load_experiment(u.experiment) for u in group}
+        experiments = {e: load_experiment(e) for u in group for _, e in u.pairs}
         runs: dict[tuple[float, ...], dict[str, Path]] = {}
         """The run directory of each experiment, per tuple of values tried."""
+        measured_rows: dict[tuple[float, ...], dict[str, float]] = {}
 
         def measure(trial_values: list[float], fit=fit, group=group, experiments=experiments,
-                    runs=runs) -> list[float]:
+                    runs=runs, measured_rows=measured_rows) -> list[float]:
             trial = candidate_set(base, {**values, **{u.name: v for u, v in zip(group, trial_values)}}, name)
             path = write_set(trial, out_root / "sets" / f"{fit.name}-{len(runs)}.yaml")
             done = {n: run_experiment(replace(e, sim={**e.sim, "arm": str(path)},
@@ -319,31 +355,43 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
                                               {**base_calibration, **e.estimator}),
                                       out_root, short=short, composed=composed) for n, e in experiments.items()}
             runs[tuple(trial_values)] = {n: r.run_dir for n, r in done.items()}
-            rows = [done[u.experiment].rows[u.row] for u in group]
+            measured = {row: done[e].rows[row] for u in group for row, e in u.pairs}
+            measured_rows[tuple(trial_values)] = measured
             log(f"identify: {', '.join(f'{u.name} = {v:.5g}' for u, v in zip(group, trial_values))}: "
-                + ", ".join(f"{u.row} = {m:.5g} (thesis {seeds[u.row]:g})" for u, m in zip(group, rows))
+                + ", ".join(f"{row} = {m:.5g} (thesis {seeds[row]:g})" for row, m in measured.items())
                 + f" [{', '.join(r.run_dir.name for r in done.values())}]")
-            return rows
+            return [u.combined(measured) for u in group]
 
         # an identified base starts each unknown from its fitted value (a refit confirms it in one run)
         records = [earlier_records.get(u.name, {}) for u in group]
-        start = [r["value"] if r.get("converged") else 1.0 for r in records]
-        targets = [seeds[u.row] for u in group]
+        start = [r["value"] if r.get("converged") else u.start for u, r in zip(group, records)]
+        targets = [u.combined(seeds) for u in group]
         if isinstance(fit, Coupled):
             results = fit_vector(measure, targets, start, [list(r) for r in fit.jacobian],
                                  [u.bounds for u in group], tolerance, max_runs)
         else:
             results = [fit_scalar(lambda v: measure([v])[0], targets[0], start[0], fit.exponent, fit.bounds,
                                   tolerance, max_runs)]
-        chosen = runs[tuple(r.value for r in results)]
+        key = tuple(r.value for r in results)
+        chosen = runs[key]
         for u, result in zip(group, results):
             values[u.name] = result.value
             chosen_runs[u.name] = chosen[u.experiment]
             provenance[u.name] = {
                 "sets": u.describes, "row": u.row, "experiment": u.experiment + (" (short form)" if short else ""),
-                "thesis": seeds[u.row], "measured": round(result.measured, 6), "value": round(result.value, 6),
+                "thesis": seeds[u.row], "measured": round(measured_rows[key][u.row], 6),
+                "value": round(result.value, 6),
                 "residual_pct": round(result.residual_pct, 3), "converged": result.converged,
                 "runs": [{"value": round(v, 6), "measured": round(m, 6)} for v, m in result.history]}
+            if u.db:
+                provenance[u.name]["residual_db"] = round(20.0 * math.log10(result.measured / result.target), 3)
+            if u.also:
+                # the fitted number is the rows' geometric mean; each row's own result beside it
+                provenance[u.name]["fitted_on"] = ("geometric mean of the rows"
+                                                   + (" as amplitude ratios" if u.db else ""))
+                provenance[u.name]["rows"] = {
+                    row: {"experiment": e, "thesis": seeds[row], "measured": round(measured_rows[key][row], 6)}
+                    for row, e in u.pairs}
             if isinstance(fit, Coupled):
                 provenance[u.name]["fitted_with"] = [o.name for o in group if o is not u]
             log(f"identify: {u.name} = {result.value:.5g}, {u.row} {result.residual_pct:+.2f} % of the thesis"
