@@ -24,7 +24,7 @@ links:
     role: upper_arm
     length_m: 0.45
     mass_kg: 4.5
-    com_m: 0.0
+    com_m: 0.157595
     lateral_m: -0.03125
     inertia_kg_m2: [0.02, 0.6, 0.59]
   link3:
@@ -55,6 +55,7 @@ links:
     com_m: 0.0
     lateral_m: -0.03125
     inertia_kg_m2: [0.03, 0.65, 0.63]
+    com_normal_m: 0.024685
 servo_design:
   joint1: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
     torque_integral_time_factor: 0.349824}
@@ -71,7 +72,7 @@ catalogue_overrides:
   sensors: {isolation_gain_v_per_v: 113.69763}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-18T13:20:07Z'
+  fitted_at: '2026-12-18T18:35:47Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   roles: ddarm_tools/config/thesis_roles.yaml
@@ -170,3 +171,42 @@ provenance:
       - {value: 0.377022, measured: 28.599121}
       - {value: 0.349824, measured: 29.850359}
       fitted_with: [torque_gain]
+    forearm_balance:
+      sets: 'links.<forearm>.com_normal_m (m): the forearm''s mass centre across its axis, which couples joints
+        2 and 3 as -m6 l2 n6 sin(α3 - α2), largest near the 95° configuration where (6.1)''s along-axis term vanishes;
+        the passive joint in its velocity loop (the coupling experiments)'
+      row: yt.t72.m2m1.95.0p5hz
+      experiment: coupling_m2m1_95_0p5hz
+      thesis: -48.0
+      measured: -47.640957
+      value: 0.024685
+      residual_pct: 0.115
+      converged: true
+      runs:
+      - {value: 0.014, measured: 0.006007}
+      - {value: 0.024685, measured: 0.010605}
+      residual_db: 0.01
+      fitted_on: geometric mean of the rows as amplitude ratios
+      rows:
+        yt.t72.m2m1.95.0p5hz: {experiment: coupling_m2m1_95_0p5hz, thesis: -48.0, measured: -47.640957}
+        yt.t72.m2m1.95.5hz: {experiment: coupling_m2m1_95_5hz, thesis: -31.0, measured: -31.33905}
+    upper_arm_balance:
+      sets: 'links.<upper_arm>.com_m (m, g2): the upper arm''s mass centre along its axis, which breaks (6.4)''s
+        c12 = m2 y2 g2 - m4 y4 g4 + m5 y5 g5 + m6 y6 l2 and couples joint 2 to the base as c12 sin α2; the rows
+        fix |c12|, not which term of it is off (a 6.7 mm lateral error of the forearm''s mass would read the same)
+        nor g2''s sign; the base in its velocity loop'
+      row: yt.t72.m1base.95.0p5hz
+      experiment: coupling_m1base_95_0p5hz
+      thesis: -59.0
+      measured: -61.852003
+      value: 0.157595
+      residual_pct: -1.764
+      converged: true
+      runs:
+      - {value: 0.13, measured: 0.001646}
+      - {value: 0.157595, measured: 0.00196}
+      residual_db: -0.155
+      fitted_on: geometric mean of the rows as amplitude ratios
+      rows:
+        yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -61.852003}
+        yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -46.457213}

@@ -281,6 +281,16 @@ UNKNOWNS: tuple[Fit, ...] = (
             # the along-axis trial put both 95° rows within 1.5 dB at g6 = 160 mm (docs/IDENTIFICATION.md):
             # across the axis the same G23 takes 160 mm x |cos 95°| / sin 95° = 14 mm
             start=0.014),
+    Unknown("upper_arm_balance", "yt.t72.m1base.95.0p5hz", "coupling_m1base_95_0p5hz", 1.0, (0.005, 0.3),
+            _link_field("upper_arm", "com_m"),
+            "links.<upper_arm>.com_m (m, g2): the upper arm's mass centre along its axis, which breaks (6.4)'s "
+            "c12 = m2 y2 g2 - m4 y4 g4 + m5 y5 g5 + m6 y6 l2 and couples joint 2 to the base as c12 sin α2; "
+            "the rows fix |c12|, not which term of it is off (a 6.7 mm lateral error of the forearm's mass "
+            "would read the same) nor g2's sign; the base in its velocity loop",
+            also=(("yt.t72.m1base.95.5hz", "coupling_m1base_95_5hz"),), db=True,
+            # the forearm's fit reads the passive base at d13 = m6 y6 n6 = 0.0046 kg m² as -70.8 dB: the
+            # thesis's -59 dB wants |c12| about 3.9 times that, 0.018 kg m², g2 = 0.018 / (m2 |y2|) = 0.13 m
+            start=0.13),
 )
 """In fitting order (a Coupled group is fitted at once). The servo loops come first (the ripple's
 row depends on how joint 3 is moved); the ADC gain last, since it changes only what the estimator
