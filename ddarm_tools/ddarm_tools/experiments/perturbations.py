@@ -17,6 +17,9 @@ is printed beside the design model's:
   (the PV law's gains on the true inertia, ``closed_loop_polynomial``) and the torque-limited one,
   where a sine of amplitude A at ω needs J A ω² = τ_max (τ_max: the drive's torque at the current
   clamp at rest, k_t g I_inst).
+- coupling (the 95° motor 2 -> motor 1 rows, joint 2 passive in its velocity loop): the passive
+  joint's linearised motion J22 q̈2 + K_v q̇2 = −G23 q̈3 gives |q2/q3| = |G23| ω / √((J22 ω)² + K_v²),
+  G from the plant (a payload moves G23 and J22), K_v from the servo's design on the arm it knows.
 """
 from __future__ import annotations
 
@@ -32,7 +35,9 @@ from typing import Any
 import numpy as np
 import yaml
 
-EXPERIMENTS = {"bandwidth_base": "yt.bw.base", "stiffness_base": "yt.stiffness.base"}
+EXPERIMENTS = {"bandwidth_base": "yt.bw.base", "stiffness_base": "yt.stiffness.base",
+               "coupling_m2m1_95_0p5hz": "yt.t72.m2m1.95.0p5hz", "coupling_m2m1_95_5hz": "yt.t72.m2m1.95.5hz"}
+"""Experiment -> its row; the coupling rows are in dB and compare as amplitude ratios."""
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,26 @@ def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: f
     return min(linear, limited)
 
 
+def predicted_coupling_ratio(servo_arm, plant_arm, q: np.ndarray, active: int, passive: int,
+                             frequency_hz: float) -> float:
+    """Passive/active amplitude ratio of a coupling run (module docstring), dimensionless."""
+    from ddarm_control.params import Mode
+    servo = _servo(servo_arm, servo_arm.joint_names[passive])
+    servo.set_configuration(q)
+    kv = servo.torque_gains_nm(Mode.POSITION)[1]
+    g = plant_arm.inertia_matrix(q)
+    w = 2.0 * math.pi * frequency_hz
+    return abs(g[passive, active]) * w / math.hypot(g[passive, passive] * w, kv)
+
+
+def _is_db(row: str) -> bool:
+    return row.startswith("yt.t72.")
+
+
+def _ratio(row: str, perturbed: float, unperturbed: float) -> float:
+    return 10.0 ** ((perturbed - unperturbed) / 20.0) if _is_db(row) else perturbed / unperturbed
+
+
 # ---------------------------------------------------------------- runs
 def perturbed_set(base: dict[str, Any], p: Perturbation) -> dict[str, Any]:
     data = copy.deepcopy(base)
@@ -142,13 +167,17 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
                 force = float(np.linalg.norm(experiment.sim["tip_force_n"]))
                 before = predicted_stiffness_n_per_mm(reference, q, reach, force)
                 after = predicted_stiffness_n_per_mm(servo_arm, q, reach, force)
+            elif _is_db(row):
+                frequency = float(experiment.commander["frequency_hz"])
+                before = predicted_coupling_ratio(reference, reference, q, 2, 1, frequency)
+                after = predicted_coupling_ratio(servo_arm, plant_arm, q, 2, 1, frequency)
             else:
                 amplitude = float(experiment.commander["amplitude"][0])
                 before = predicted_bandwidth_hz(reference, reference, q, amplitude)
                 after = predicted_bandwidth_hz(servo_arm, plant_arm, q, amplitude)
             entry = {"perturbation": p.name, "description": p.description, "experiment": name, "row": row,
                      "unperturbed": measured_base[name], "perturbed": result.rows[row],
-                     "measured_ratio": result.rows[row] / measured_base[name],
+                     "measured_ratio": _ratio(row, result.rows[row], measured_base[name]),
                      "predicted_unperturbed": before, "predicted_perturbed": after,
                      "predicted_ratio": after / before, "run": str(result.run_dir)}
             results.append(entry)
