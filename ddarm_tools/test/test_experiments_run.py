@@ -68,7 +68,8 @@ def test_coupling_short_form_ideal_decoupled_identified_at_the_thesis_and_unbala
     """Table 7-II's 95° motor 2 -> motor 1 row at 5 Hz, joint 2 passive in its velocity loop. The
     ideal arm is decoupled: below -60 dB (0.08 rad x 1e-3: under one 16-bit resolver count, 96 µrad).
     The identified arm (its forearm fitted across its axis to this row and the 0.5 Hz one) within
-    the ±6 dB acceptance of the thesis's -31 dB; the unbalanced arm (g6 = 0.08 m along the axis, m4 != m5) at least 10 dB above the ideal one."""
+    the ±6 dB acceptance of the thesis's -31 dB; the unbalanced arm (g6 = 0.08 m along the axis,
+    m4 != m5) at least 10 dB above the ideal one."""
     experiment = load_experiment("coupling_m2m1_95_5hz")
     ideal = run_experiment(replace(experiment, sim={**experiment.sim, "arm": "mit_3dof"}), tmp_path, short=True,
                            env=env)
