@@ -49,108 +49,74 @@ yt.ripple.corrected: >-
   has, so what is left is noise and quantisation (target was <= ±2 %). The row is the
   angle-binned curve (0.5° bins, which average the noise); single samples stay within ±0.89 %.
 yt.coupling.worst: >-
-  Model choice: the simulated linkage is rigid, frictionless and exactly balanced, so the
-  decoupled arm's H is diagonal to rounding. The worst row, -39.7 dB on the identified arm, is the
-  unservoed joint 2's own drift at 130 and 140 degrees (held only by gravity feed-forward), not
-  coupling. The thesis's
-  -31 to -59 dB come from what a real arm adds; the report's checks show that a balance error
-  alone gives neither Table 7-II's configuration trend nor its frequency trend, and the unbalanced
-  variant shows what a balance error gives.
+  The worst of the identified arm's Table 7-II rows is the 95° motor 2 → motor 1 row at 5 Hz, a fit
+  row, inside the thesis's envelope. On the ideal arm (the table beside) the passive axes barely
+  move: its rows are the floor of a decoupled linkage whose passive joint sits in a velocity loop.
 # Table 7-II rows: the same model choice (the decoupled arm)
 yt.t72.m2m1.95.0p5hz: >-
-  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
-  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
-  bound at the double's spacing, about -300 dB (on the identified arm the 95 and 110 degree rows;
-  with the exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift
-  leaks into the excitation bin (on the identified arm about -39.7 dB at 0.5 Hz and -94 dB at 5 Hz
-  at 130 and 140 degrees; the design-rule arm's figures are in the table beside). The unbalanced
-  arm's runs are 16-270 dB higher (table of the unbalanced arm).
+  Fitted: the forearm's mass centre 24.7 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
+  near 95°, where (6.1)'s along-axis term vanishes), one value for the two 95° rows on their mean in
+  dB; joint 2 passive in its servo's velocity loop with the gravity feed-forward, the reading of
+  'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
 yt.t72.m2m1.95.5hz: >-
-  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
-  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
-  bound at the double's spacing, about -300 dB (on the identified arm the 95 and 110 degree rows;
-  with the exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift
-  leaks into the excitation bin (on the identified arm about -39.7 dB at 0.5 Hz and -94 dB at 5 Hz
-  at 130 and 140 degrees; the design-rule arm's figures are in the table beside). The unbalanced
-  arm's runs are 16-270 dB higher (table of the unbalanced arm).
+  Fitted: the forearm's mass centre 24.7 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
+  near 95°, where (6.1)'s along-axis term vanishes), one value for the two 95° rows on their mean in
+  dB; joint 2 passive in its servo's velocity loop with the gravity feed-forward, the reading of
+  'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
 yt.t72.m2m1.110.0p5hz: >-
-  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
-  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
-  bound at the double's spacing, about -300 dB (on the identified arm the 95 and 110 degree rows;
-  with the exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift
-  leaks into the excitation bin (on the identified arm about -39.7 dB at 0.5 Hz and -94 dB at 5 Hz
-  at 130 and 140 degrees; the design-rule arm's figures are in the table beside). The unbalanced
-  arm's runs are 16-270 dB higher (table of the unbalanced arm).
+  Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 0.5 dB of 95°,
+  where the thesis's rows are 9 dB lower and lower than at 130° and 140°; that dip is not in the
+  coupling law of any one mass offset fitted at 95° (docs/IDENTIFICATION.md).
 yt.t72.m2m1.110.5hz: >-
-  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
-  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
-  bound at the double's spacing, about -300 dB (on the identified arm the 95 and 110 degree rows;
-  with the exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift
-  leaks into the excitation bin (on the identified arm about -39.7 dB at 0.5 Hz and -94 dB at 5 Hz
-  at 130 and 140 degrees; the design-rule arm's figures are in the table beside). The unbalanced
-  arm's runs are 16-270 dB higher (table of the unbalanced arm).
+  Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 0.5 dB of 95°,
+  where the thesis's rows are 9 dB lower and lower than at 130° and 140°; that dip is not in the
+  coupling law of any one mass offset fitted at 95° (docs/IDENTIFICATION.md).
 yt.t72.m2m1.130.0p5hz: >-
-  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
-  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
-  bound at the double's spacing, about -300 dB (on the identified arm the 95 and 110 degree rows;
-  with the exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift
-  leaks into the excitation bin (on the identified arm about -39.7 dB at 0.5 Hz and -94 dB at 5 Hz
-  at 130 and 140 degrees; the design-rule arm's figures are in the table beside). The unbalanced
-  arm's runs are 16-270 dB higher (table of the unbalanced arm).
+  Predicted from the 95° fit (the off-axis forearm's sin(α3 − α2), joint 2 in its velocity loop;
+  docs/IDENTIFICATION.md).
 yt.t72.m2m1.130.5hz: >-
-  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
-  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
-  bound at the double's spacing, about -300 dB (on the identified arm the 95 and 110 degree rows;
-  with the exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift
-  leaks into the excitation bin (on the identified arm about -39.7 dB at 0.5 Hz and -94 dB at 5 Hz
-  at 130 and 140 degrees; the design-rule arm's figures are in the table beside). The unbalanced
-  arm's runs are 16-270 dB higher (table of the unbalanced arm).
+  Predicted from the 95° fit (the off-axis forearm's sin(α3 − α2), joint 2 in its velocity loop;
+  docs/IDENTIFICATION.md).
 yt.t72.m2m1.140.0p5hz: >-
-  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
-  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
-  bound at the double's spacing, about -300 dB (on the identified arm the 95 and 110 degree rows;
-  with the exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift
-  leaks into the excitation bin (on the identified arm about -39.7 dB at 0.5 Hz and -94 dB at 5 Hz
-  at 130 and 140 degrees; the design-rule arm's figures are in the table beside). The unbalanced
-  arm's runs are 16-270 dB higher (table of the unbalanced arm).
+  Predicted from the 95° fit (the off-axis forearm's sin(α3 − α2), joint 2 in its velocity loop;
+  docs/IDENTIFICATION.md).
 yt.t72.m2m1.140.5hz: >-
-  The decoupled linkage itself does not couple. Where the unservoed joint 2 (held only by gravity
-  feed-forward, neutral equilibrium) does not move at all in the ground truth, the row is the
-  bound at the double's spacing, about -300 dB (on the identified arm the 95 and 110 degree rows;
-  with the exact solver since 2026-12-18 the joint is perfectly still); where it drifts, the drift
-  leaks into the excitation bin (on the identified arm about -39.7 dB at 0.5 Hz and -94 dB at 5 Hz
-  at 130 and 140 degrees; the design-rule arm's figures are in the table beside). The unbalanced
-  arm's runs are 16-270 dB higher (table of the unbalanced arm).
+  Predicted from the 95° fit (the off-axis forearm's sin(α3 − α2), joint 2 in its velocity loop;
+  docs/IDENTIFICATION.md).
 yt.t72.m2base.95.0p5hz: >-
-  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
-  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
-  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
-  show what an imbalance gives.
+  Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
+  fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
+  mass centre 14 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
+  torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
+  in its servo's velocity loop.
 yt.t72.m2base.95.5hz: >-
-  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
-  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
-  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
-  show what an imbalance gives.
+  Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
+  fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
+  mass centre 14 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
+  torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
+  in its servo's velocity loop.
 yt.t72.m2base.110.0p5hz: >-
-  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
-  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
-  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
-  show what an imbalance gives.
+  Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
+  fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
+  mass centre 14 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
+  torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
+  in its servo's velocity loop.
 yt.t72.m2base.110.5hz: >-
-  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
-  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
-  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
-  show what an imbalance gives.
+  Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
+  fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
+  mass centre 14 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
+  torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
+  in its servo's velocity loop.
 yt.t72.m1base.95.0p5hz: >-
-  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
-  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
-  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
-  show what an imbalance gives.
+  Fitted: |c12| = 0.0222 kg m², the (6.4) row that decouples joint 2 from the base, as the upper
+  arm's mass centre 158 mm along its axis (an 8 mm lateral error of the forearm's mass would read
+  the same); one value for both rows on their mean in dB; the base passive in its servo's velocity
+  loop (docs/IDENTIFICATION.md).
 yt.t72.m1base.95.5hz: >-
-  The rigid, exactly balanced simulated linkage does not couple: the passive base does not move at
-  all in the ground truth, so the row is the bound at the double's spacing (about -300 dB; -150 to
-  -230 dB before the exact solver of 2026-12-18, the solver's residual). The unbalanced arm's runs
-  show what an imbalance gives.
+  Fitted: |c12| = 0.0222 kg m², the (6.4) row that decouples joint 2 from the base, as the upper
+  arm's mass centre 158 mm along its axis (an 8 mm lateral error of the forearm's mass would read
+  the same); one value for both rows on their mean in dB; the base passive in its servo's velocity
+  loop (docs/IDENTIFICATION.md).
 yt.torque.delay: >-
   Fitted with the bandwidth row (one coupled fit, docs/IDENTIFICATION.md): the servo's torque PI on
   the estimate without the demand fed forward, gain 0.140 (0.280 of the rule's 0.5) and integral

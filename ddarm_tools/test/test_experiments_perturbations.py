@@ -71,9 +71,10 @@ Q_COUPLING = np.radians([0.0, 90.0, -5.0])
 
 def test_the_coupling_prediction_follows_the_passive_joints_velocity_loop(tmp_path):
     """|q2/q3| = |G23| ω / √((J22 ω)² + K_v²): nothing on the balanced ideal arm; on the identified
-    one |G23| ω / K_v far below the loop's crossover and |G23| / J22 far above it (1e-6); a 5 kg
-    tip payload the servo does not know adds m l2 l6 cos(α3 − α2) to G23 and m l2² to J22 (the
-    plant's G), and leaves the servo's K_v."""
+    one |G23| ω / K_v far below the loop's crossover and |G23| / J22 far above it (1e-6), about
+    where joint 3 holds its gravity load (the PV law's static error); a 5 kg tip payload the servo
+    does not know sags joint 3 more, adds m l2 l6 cos(α3 − α2) to G23 and m l2² to J22 (the plant's
+    G), and leaves the servo's K_v."""
     from ddarm_control.params import Mode
     ideal, ref = load_arm("mit_3dof"), load_arm(ARM)
     assert P.predicted_coupling_ratio(ideal, ideal, Q_COUPLING, 2, 1, 0.5) < 1e-12
@@ -81,15 +82,29 @@ def test_the_coupling_prediction_follows_the_passive_joints_velocity_loop(tmp_pa
     servo = P._servo(ref, "joint2")
     servo.set_configuration(Q_COUPLING)
     kv = servo.torque_gains_nm(Mode.POSITION)[1]
+    held = P.held_configuration(ref, ref, Q_COUPLING, 2)
+    servo3 = P._servo(ref, "joint3")
+    servo3.set_configuration(held)
+    # joint 3 holds its gravity load with the PV law's static error, and nothing else moves
+    assert Q_COUPLING[2] - held[2] == pytest.approx(
+        ref.gravity_torque(held)[2] / servo3.torque_gains_nm(Mode.POSITION)[0], rel=1e-9)
+    assert held[2] < Q_COUPLING[2] and np.array_equal(held[:2], Q_COUPLING[:2])
+    g = ref.inertia_matrix(held)
+    servo.set_configuration(held)
+    kv = servo.torque_gains_nm(Mode.POSITION)[1]
     assert P.predicted_coupling_ratio(ref, ref, Q_COUPLING, 2, 1, 1e-4) == pytest.approx(
         abs(g[1, 2]) * 2 * math.pi * 1e-4 / kv, rel=1e-6)
     assert P.predicted_coupling_ratio(ref, ref, Q_COUPLING, 2, 1, 1e5) == pytest.approx(
         abs(g[1, 2]) / g[1, 1], rel=1e-6)
     servo_arm, plant_arm = _set(tmp_path, P.PERTURBATIONS[0])
-    gp = plant_arm.inertia_matrix(Q_COUPLING)
+    sagged = P.held_configuration(servo_arm, plant_arm, Q_COUPLING, 2)
+    assert sagged[2] < held[2] - math.radians(5.0)       # the payload's 29 Nm more on the same K_p
+    g0, gp = ref.inertia_matrix(sagged), plant_arm.inertia_matrix(sagged)
     l2, l6 = (ref.params.role(r).length_m for r in ("upper_arm", "forearm"))
-    assert gp[1, 2] - g[1, 2] == pytest.approx(5.0 * l2 * l6 * math.cos(Q_COUPLING[2] - Q_COUPLING[1]), abs=1e-9)
-    assert gp[1, 1] - g[1, 1] == pytest.approx(5.0 * l2 ** 2, abs=1e-9)
+    assert gp[1, 2] - g0[1, 2] == pytest.approx(5.0 * l2 * l6 * math.cos(sagged[2] - sagged[1]), abs=1e-9)
+    assert gp[1, 1] - g0[1, 1] == pytest.approx(5.0 * l2 ** 2, abs=1e-9)
+    servo.set_configuration(sagged)
+    kv = servo.torque_gains_nm(Mode.POSITION)[1]
     w = 2 * math.pi * 5.0
     assert P.predicted_coupling_ratio(servo_arm, plant_arm, Q_COUPLING, 2, 1, 5.0) == pytest.approx(
         abs(gp[1, 2]) * w / math.hypot(gp[1, 1] * w, kv), rel=1e-9)

@@ -19,7 +19,9 @@ is printed beside the design model's:
   clamp at rest, k_t g I_inst).
 - coupling (the 95° motor 2 -> motor 1 rows, joint 2 passive in its velocity loop): the passive
   joint's linearised motion J22 q̈2 + K_v q̇2 = −G23 q̈3 gives |q2/q3| = |G23| ω / √((J22 ω)² + K_v²),
-  G from the plant (a payload moves G23 and J22), K_v from the servo's design on the arm it knows.
+  G from the plant (a payload moves G23 and J22) at the configuration the active joint holds (the
+  PV law's static error against the plant's gravity, which a payload the servo does not know makes
+  7°), K_v from the servo's design on the arm it knows.
 """
 from __future__ import annotations
 
@@ -103,10 +105,29 @@ def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: f
     return min(linear, limited)
 
 
+def held_configuration(servo_arm, plant_arm, q: np.ndarray, joint: int) -> np.ndarray:
+    """Where a PV-servoed joint sits about its reference ``q``: the law feeds no gravity forward, so
+    it holds the plant's gravity torque with a static error, q_j = q_ref,j − τ_g,j(q) / K_p
+    (fixed point; K_p from the servo's design on the arm it knows)."""
+    from ddarm_control.params import Mode
+    servo = _servo(servo_arm, servo_arm.joint_names[joint])
+    held = np.array(q, float)
+    for _ in range(50):
+        servo.set_configuration(held)
+        new = q[joint] - plant_arm.gravity_torque(held)[joint] / servo.torque_gains_nm(Mode.POSITION)[0]
+        if abs(new - held[joint]) < 1e-12:
+            break
+        held[joint] = new
+    return held
+
+
 def predicted_coupling_ratio(servo_arm, plant_arm, q: np.ndarray, active: int, passive: int,
                              frequency_hz: float) -> float:
-    """Passive/active amplitude ratio of a coupling run (module docstring), dimensionless."""
+    """Passive/active amplitude ratio of a coupling run (module docstring), dimensionless, about the
+    configuration the PV-driven active joint holds (``held_configuration``: a payload the servo does
+    not know sags it, which moves G23 where cos(α3 − α2) is near its zero)."""
     from ddarm_control.params import Mode
+    q = held_configuration(servo_arm, plant_arm, q, active)
     servo = _servo(servo_arm, servo_arm.joint_names[passive])
     servo.set_configuration(q)
     kv = servo.torque_gains_nm(Mode.POSITION)[1]
