@@ -57,7 +57,7 @@ def test_the_table_shows_roles_and_the_table_7_ii_checks(tmp_path):
     assert by_id["yt.coupling.worst"].verdict == "meets ≤ -30 dB"
     text = (tmp_path / "thesis.md").read_text()
     assert "| coupling motor 2 → motor 1, 95°, 0.5 Hz | dB | -48 | -58 | -10.0 dB | fit | outside ±6 dB |" in text
-    assert "| decoupled (mit_3dof_identified) | 2 of 2 | 0 of 1 |" in text
+    assert "| ours (this table's arm) | 2 of 2 | 0 of 1 |" in text
     assert "| unbalanced | 2 of 2 | 0 of 1 |" in text
 
 

@@ -51,13 +51,13 @@ VARIANT_SUFFIXES = (VARIANT_SUFFIX, FRICTION_SUFFIX)
 
 
 def is_variant(row_id: str) -> bool:
-    """A row measured on another arm than the decoupled one: shown beside the seed row, not compared."""
+    """A row measured on another arm than the table's own: shown beside the seed row, not compared."""
     return row_id.endswith(VARIANT_SUFFIXES)
 
 
 def with_derived_rows(ours: dict[str, float]) -> dict[str, float]:
     """``ours`` plus the rows computed from measured ones: the worst (largest) Table 7-II coupling
-    of the decoupled arm, whose runs answer the ``yt.t72.*`` rows."""
+    of the table's arm, whose runs answer the ``yt.t72.*`` rows."""
     table = [v for k, v in ours.items() if k.startswith(TABLE_7_II_PREFIX) and not is_variant(k)]
     return {**ours, WORST_COUPLING: max(table)} if table and WORST_COUPLING not in ours else dict(ours)
 
@@ -156,12 +156,12 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
             f"{met['validation']} of {counts['validation']}.", "", markdown_table(rows)]
     envelope = roles[WORST_COUPLING].at_most
     ideal = {k: v for k, v in with_derived_rows(ideal or {}).items() if not is_variant(k)}
-    decoupled = {k: v for k, v in ours.items() if not is_variant(k)}
+    simulated = {k: v for k, v in ours.items() if not is_variant(k)}
     unbalanced = {k[:-len(VARIANT_SUFFIX)]: v for k, v in ours.items() if k.endswith(VARIANT_SUFFIX)}
     friction = {k[:-len(FRICTION_SUFFIX)]: v for k, v in ours.items() if k.endswith(FRICTION_SUFFIX)}
     thesis = {s.id: s.seed_value for s in seeds}
     checks = [(name, table_7_ii_checks(values, envelope)) for name, values in
-              (("thesis", thesis), (f"decoupled ({DEFAULT_ARM})", decoupled), ("unbalanced", unbalanced),
+              (("thesis", thesis), ("ours (this table's arm)", simulated), ("unbalanced", unbalanced),
                ("unbalanced with friction", friction))]
     checks = [(name, c) for name, c in checks if c["envelope"][1]]
     if len(checks) > 1:

@@ -271,10 +271,11 @@ def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, torque: Torque
               f"where the thesis shows {trend.thesis_change_db['0.5 Hz'][-1]:+.1f} / "
               f"{trend.thesis_change_db['5 Hz'][-1]:+.1f} dB, and 0 dB from 0.5 to 5 Hz where it shows "
               f"{min(trend.thesis_fast_minus_slow_db):+.0f} to {max(trend.thesis_fast_minus_slow_db):+.0f} dB. "
-              "A mass-balance error alone cannot produce Table 7-II; a mechanism whose effect grows with the "
-              "coupling torque's size (H_ij q̈ ∝ ω²), such as dry friction holding the passive axis at 0.5 Hz "
-              "and slipping at 5 Hz, or a compliant hold of the passive axis, must be there too. This is what "
-              "the coupling fit rows identify (issue 14), not a reason to call the rows inconsistent."]
+              "So (6.1)'s balance error, along the links' axes, cannot produce Table 7-II. A mass centre off "
+              "its link's axis adds s23 sin(α3 − α2), largest near the first configuration, and a passive "
+              "joint damped by a velocity loop reads an inertial coupling rising with frequency below the "
+              "loop's crossover: the identified arm has both (docs/IDENTIFICATION.md). What neither gives is "
+              "the thesis's dip at the second configuration."]
     by_settling = torque.closest("settling_time_s", torque.settling_s)
     by_delay = torque.closest("delay_time_s", torque.delay_s)
     lines += ["", f"**The torque loop's figures** ({1e3 * torque.delay_s:g} ms delay, {1e3 * torque.settling_s:g} ms "
