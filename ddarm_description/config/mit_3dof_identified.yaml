@@ -55,7 +55,7 @@ links:
     com_m: 0.0
     lateral_m: -0.03125
     inertia_kg_m2: [0.03, 0.65, 0.63]
-    com_normal_m: 0.024685
+    com_normal_m: 0.026034
 servo_design:
   joint1: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
     torque_integral_time_factor: 0.349824}
@@ -72,7 +72,7 @@ catalogue_overrides:
   sensors: {isolation_gain_v_per_v: 113.69763}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-18T18:35:47Z'
+  fitted_at: '2026-12-18T19:19:06Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   roles: ddarm_tools/config/thesis_roles.yaml
@@ -178,35 +178,34 @@ provenance:
       row: yt.t72.m2m1.95.0p5hz
       experiment: coupling_m2m1_95_0p5hz
       thesis: -48.0
-      measured: -47.640957
-      value: 0.024685
-      residual_pct: 0.115
+      measured: -47.656462
+      value: 0.026034
+      residual_pct: -0.01
       converged: true
       runs:
-      - {value: 0.014, measured: 0.006007}
-      - {value: 0.024685, measured: 0.010605}
-      residual_db: 0.01
+      - {value: 0.024685, measured: -39.962173}
+      - {value: 0.026034, measured: -39.500908}
+      residual_db: -0.001
       fitted_on: geometric mean of the rows as amplitude ratios
       rows:
-        yt.t72.m2m1.95.0p5hz: {experiment: coupling_m2m1_95_0p5hz, thesis: -48.0, measured: -47.640957}
-        yt.t72.m2m1.95.5hz: {experiment: coupling_m2m1_95_5hz, thesis: -31.0, measured: -31.33905}
+        yt.t72.m2m1.95.0p5hz: {experiment: coupling_m2m1_95_0p5hz, thesis: -48.0, measured: -47.656462}
+        yt.t72.m2m1.95.5hz: {experiment: coupling_m2m1_95_5hz, thesis: -31.0, measured: -31.345354}
     upper_arm_balance:
       sets: 'links.<upper_arm>.com_m (m, g2): the upper arm''s mass centre along its axis, which breaks (6.4)''s
         c12 = m2 y2 g2 - m4 y4 g4 + m5 y5 g5 + m6 y6 l2 and couples joint 2 to the base as c12 sin α2; the rows
-        fix |c12|, not which term of it is off (a 6.7 mm lateral error of the forearm''s mass would read the same)
-        nor g2''s sign; the base in its velocity loop'
+        fix |c12|, not which term of it is off (the forearm''s mass off its design lateral position by |c12| / (m6
+        l2) would read the same) nor g2''s sign; the base in its velocity loop'
       row: yt.t72.m1base.95.0p5hz
       experiment: coupling_m1base_95_0p5hz
       thesis: -59.0
-      measured: -61.852003
+      measured: -61.852014
       value: 0.157595
-      residual_pct: -1.764
+      residual_pct: -1.763
       converged: true
       runs:
-      - {value: 0.13, measured: 0.001646}
-      - {value: 0.157595, measured: 0.00196}
-      residual_db: -0.155
+      - {value: 0.157595, measured: -54.154478}
+      residual_db: -0.154
       fitted_on: geometric mean of the rows as amplitude ratios
       rows:
-        yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -61.852003}
-        yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -46.457213}
+        yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -61.852014}
+        yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -46.456942}

@@ -285,8 +285,8 @@ UNKNOWNS: tuple[Fit, ...] = (
             _link_field("upper_arm", "com_m"),
             "links.<upper_arm>.com_m (m, g2): the upper arm's mass centre along its axis, which breaks (6.4)'s "
             "c12 = m2 y2 g2 - m4 y4 g4 + m5 y5 g5 + m6 y6 l2 and couples joint 2 to the base as c12 sin α2; "
-            "the rows fix |c12|, not which term of it is off (a 6.7 mm lateral error of the forearm's mass "
-            "would read the same) nor g2's sign; the base in its velocity loop",
+            "the rows fix |c12|, not which term of it is off (the forearm's mass off its design lateral "
+            "position by |c12| / (m6 l2) would read the same) nor g2's sign; the base in its velocity loop",
             also=(("yt.t72.m1base.95.5hz", "coupling_m1base_95_5hz"),), db=True,
             # the forearm's fit reads the passive base at d13 = m6 y6 n6 = 0.0046 kg m² as -70.8 dB: the
             # thesis's -59 dB wants |c12| about 3.9 times that, 0.018 kg m², g2 = 0.018 / (m2 |y2|) = 0.13 m
@@ -392,7 +392,9 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
                 "thesis": seeds[u.row], "measured": round(measured_rows[key][u.row], 6),
                 "value": round(result.value, 6),
                 "residual_pct": round(result.residual_pct, 3), "converged": result.converged,
-                "runs": [{"value": round(v, 6), "measured": round(m, 6)} for v, m in result.history]}
+                "runs": [{"value": round(v, 6),
+                          # a dB fit's runs in dB too: the rows' mean, 20 log10 of the fitted ratio
+                          "measured": round(20.0 * math.log10(m) if u.db else m, 6)} for v, m in result.history]}
             if u.db:
                 provenance[u.name]["residual_db"] = round(20.0 * math.log10(result.measured / result.target), 3)
             if u.also:
