@@ -54,12 +54,12 @@ yt.coupling.worst: >-
   move: its rows are the floor of a decoupled linkage whose passive joint sits in a velocity loop.
 # Table 7-II rows: the same model choice (the decoupled arm)
 yt.t72.m2m1.95.0p5hz: >-
-  Fitted: the forearm's mass centre 24.7 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
+  Fitted: the forearm's mass centre 26.0 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
   near 95°, where (6.1)'s along-axis term vanishes), one value for the two 95° rows on their mean in
   dB; joint 2 passive in its servo's velocity loop with the gravity feed-forward, the reading of
   'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
 yt.t72.m2m1.95.5hz: >-
-  Fitted: the forearm's mass centre 24.7 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
+  Fitted: the forearm's mass centre 26.0 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
   near 95°, where (6.1)'s along-axis term vanishes), one value for the two 95° rows on their mean in
   dB; joint 2 passive in its servo's velocity loop with the gravity feed-forward, the reading of
   'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
@@ -86,25 +86,25 @@ yt.t72.m2m1.140.5hz: >-
 yt.t72.m2base.95.0p5hz: >-
   Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
   fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
-  mass centre 14 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
+  mass centre 15 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
   torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
   in its servo's velocity loop.
 yt.t72.m2base.95.5hz: >-
   Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
   fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
-  mass centre 14 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
+  mass centre 15 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
   torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
   in its servo's velocity loop.
 yt.t72.m2base.110.0p5hz: >-
   Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
   fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
-  mass centre 14 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
+  mass centre 15 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
   torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
   in its servo's velocity loop.
 yt.t72.m2base.110.5hz: >-
   Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
   fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
-  mass centre 14 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
+  mass centre 15 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
   torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
   in its servo's velocity loop.
 yt.t72.m1base.95.0p5hz: >-
