@@ -197,7 +197,9 @@ class TorqueEstimator:
         self._angle_offset_rad = per_joint([c.commutation_offset_rad for c in calibrations])
         self._kt_positive = per_joint([c.kt_positive_nm_per_a for c in calibrations])
         self._kt_negative = per_joint([c.kt_negative_nm_per_a for c in calibrations])
-        self._even = per_joint([c.even_torque_nm_per_a2 for c in calibrations])
+        # None when no joint has an even term: the control tick then skips its three array operations
+        even = [c.even_torque_nm_per_a2 for c in calibrations]
+        self._even = per_joint(even) if any(even) else None
         self._residual_threshold_a = per_joint([c.residual_threshold_a for c in calibrations])
         self._ripple = _ripple_arrays([c.ripple for c in calibrations])
         self._names = ", ".join(c.joint for c in calibrations)
@@ -239,8 +241,9 @@ class TorqueEstimator:
         torque = kt / THREE_PHASE_FACTOR * s
         if self.ripple_compensation:
             torque = torque * _ripple_sum(self._ripple, theta, self._joint)
-        amplitude = s / THREE_PHASE_FACTOR
-        torque = torque + self._even * amplitude * amplitude
+        if self._even is not None:
+            amplitude = s / THREE_PHASE_FACTOR
+            torque = torque + self._even * amplitude * amplitude
         fault = (np.where(bad, FAULT_NONFINITE, 0)
                  | np.where(~bad & (np.abs(residual) > self._residual_threshold_a), FAULT_RESIDUAL, 0)
                  | np.where(~bad & saturated, FAULT_SATURATED, 0)).astype(np.uint8)

@@ -352,21 +352,19 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
     for fit in fits:
         group = parts(fit)
         experiments = {e: load_experiment(e) for u in group for _, e in u.pairs}
-        runs: dict[tuple[float, ...], dict[str, Path]] = {}
-        """The run directory of each experiment, per tuple of values tried."""
-        measured_rows: dict[tuple[float, ...], dict[str, float]] = {}
+        trials: dict[tuple[float, ...], tuple[dict[str, Path], dict[str, float]]] = {}
+        """Per tuple of values tried: each experiment's run directory, and each row measured."""
 
         def measure(trial_values: list[float], fit=fit, group=group, experiments=experiments,
-                    runs=runs, measured_rows=measured_rows) -> list[float]:
+                    trials=trials) -> list[float]:
             trial = candidate_set(base, {**values, **{u.name: v for u, v in zip(group, trial_values)}}, name)
-            path = write_set(trial, out_root / "sets" / f"{fit.name}-{len(runs)}.yaml")
+            path = write_set(trial, out_root / "sets" / f"{fit.name}-{len(trials)}.yaml")
             done = {n: run_experiment(replace(e, sim={**e.sim, "arm": str(path)},
                                               estimator=None if e.estimator is None else
                                               {**base_calibration, **e.estimator}),
                                       out_root, short=short, composed=composed) for n, e in experiments.items()}
-            runs[tuple(trial_values)] = {n: r.run_dir for n, r in done.items()}
             measured = {row: done[e].rows[row] for u in group for row, e in u.pairs}
-            measured_rows[tuple(trial_values)] = measured
+            trials[tuple(trial_values)] = ({n: r.run_dir for n, r in done.items()}, measured)
             log(f"identify: {', '.join(f'{u.name} = {v:.5g}' for u, v in zip(group, trial_values))}: "
                 + ", ".join(f"{row} = {m:.5g} (thesis {seeds[row]:g})" for row, m in measured.items())
                 + f" [{', '.join(r.run_dir.name for r in done.values())}]")
@@ -382,14 +380,13 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
         else:
             results = [fit_scalar(lambda v: measure([v])[0], targets[0], start[0], fit.exponent, fit.bounds,
                                   tolerance, max_runs)]
-        key = tuple(r.value for r in results)
-        chosen = runs[key]
+        chosen, measured = trials[tuple(r.value for r in results)]
         for u, result in zip(group, results):
             values[u.name] = result.value
             chosen_runs[u.name] = chosen[u.experiment]
             provenance[u.name] = {
                 "sets": u.describes, "row": u.row, "experiment": u.experiment + (" (short form)" if short else ""),
-                "thesis": seeds[u.row], "measured": round(measured_rows[key][u.row], 6),
+                "thesis": seeds[u.row], "measured": round(measured[u.row], 6),
                 "value": round(result.value, 6),
                 "residual_pct": round(result.residual_pct, 3), "converged": result.converged,
                 "runs": [{"value": round(v, 6),
@@ -402,7 +399,7 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
                 provenance[u.name]["fitted_on"] = ("geometric mean of the rows"
                                                    + (" as amplitude ratios" if u.db else ""))
                 provenance[u.name]["rows"] = {
-                    row: {"experiment": e, "thesis": seeds[row], "measured": round(measured_rows[key][row], 6)}
+                    row: {"experiment": e, "thesis": seeds[row], "measured": round(measured[row], 6)}
                     for row, e in u.pairs}
             if isinstance(fit, Coupled):
                 provenance[u.name]["fitted_with"] = [o.name for o in group if o is not u]

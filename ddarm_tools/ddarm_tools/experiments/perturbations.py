@@ -137,7 +137,8 @@ def predicted_coupling_ratio(servo_arm, plant_arm, q: np.ndarray, active: int, p
 
 
 def _is_db(row: str) -> bool:
-    return row.startswith("yt.t72.")
+    from .reproduce import TABLE_7_II_PREFIX
+    return row.startswith(TABLE_7_II_PREFIX)
 
 
 def _ratio(row: str, perturbed: float, unperturbed: float) -> float:
