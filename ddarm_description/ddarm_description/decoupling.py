@@ -19,6 +19,15 @@ by +90°; the thesis's links have none) adds the terms in quadrature:
 
 so a balance error across the forearm couples joints 2 and 3 most where (6.1)'s c23 term vanishes,
 at α3 - α2 = ±90° (test ``test_off_axis_mass_centres_add_the_quadrature_terms``).
+
+A link whose principal direction is off its joint axis (``inertia_products_kg_m2``: I_xy, I_xz,
+I_yz in its frame; the thesis's decoupling assumes none, YT §3.5, §6.2.3) couples the base by its
+centroidal rotation, in the same two quadratures, summed over the links turning with α2 (2, 4, 5)
+and with α3 (3, 6):
+
+    c12 -= Σ I_xy,  d12 -= Σ I_yz   (links 2, 4, 5);   c13 -= Σ I_xy,  d13 -= Σ I_yz   (links 3, 6)
+
+I_xz enters only the base's own inertia G11, and no product enters G23.
 """
 from __future__ import annotations
 
@@ -58,6 +67,14 @@ def decoupling_residuals(params: ArmParameters) -> DecouplingResiduals:
     d12 = up.mass_kg * up.lateral_m * up.com_normal_m + m4 * y4 * n4 + co.mass_kg * co.lateral_m * co.com_normal_m
     d13 = cr.mass_kg * cr.lateral_m * cr.com_normal_m + fa.mass_kg * fa.lateral_m * fa.com_normal_m
     s23 = co.mass_kg * l3 * co.com_normal_m + m4 * l3 * n4 - fa.mass_kg * l2 * fa.com_normal_m
+    for group, links in (("12", (up, cc, co)), ("13", (cr, fa))):
+        products = [link.inertia_products_kg_m2 for link in links if link is not None]
+        if group == "12":
+            c12 -= sum(ixy for ixy, _, _ in products)
+            d12 -= sum(iyz for _, _, iyz in products)
+        else:
+            c13 -= sum(ixy for ixy, _, _ in products)
+            d13 -= sum(iyz for _, _, iyz in products)
     ratio = None
     if cc is not None and g4 != 0.0 and co.lateral_m != 0.0:
         a2, a3 = -fa.lateral_m, co.lateral_m

@@ -8,9 +8,11 @@ none), so the closed parallelogram is described by independent coordinates and G
 chain's joint-space inertia.
 
 Frames: the *mechanism frame* has x radial, y lateral (the planar joint axes), z up; a positive
-planar angle turns x towards z, i.e. a rotation about -y. Horizontal-plane arms are the same
-mechanism turned by R0 = Rx(-90°), so their plane coordinates are world (x, y) and gravity lies
-along the joint axes. A body frame has x along its link, y along the joint axis.
+planar angle turns x towards z, i.e. a rotation about -y. A tilted shoulder
+(``shoulder_axis_tilt_rad``, ε) turns everything that moves with a planar link by Rx(ε) about
+the shoulder pivot (0, 0, h): the plane of motion and the joint axis (0, cos ε, sin ε) with it.
+Horizontal-plane arms are the same mechanism turned by R0 = Rx(-90°), so their plane coordinates
+are world (x, y) and gravity lies along the joint axes. A body frame has x along its link, y along the joint axis.
 """
 from __future__ import annotations
 
@@ -48,6 +50,11 @@ def _rot_pitch(theta):
     return np.array([[c, z, -s], [z, o, z], [s, z, c]])
 
 
+def _rot_roll(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
 def _rot_yaw(alpha):
     c, s = np.cos(alpha), np.sin(alpha)
     z, o = 0 * c, 0 * c + 1
@@ -83,6 +90,8 @@ class ArmModel:
         self.gravity = params.gravity_m_s2
         self._yaw = params.base_yaw
         self._r0 = _R0[params.plane]
+        self._tilt = _rot_roll(params.shoulder_axis_tilt_rad)
+        self._pivot = np.array([0.0, 0.0, params.shoulder_height_m])
         self._transform = (np.array([[1.0, 0.0], [1.0, 1.0]]) if params.kind == "serial_2r"
                            else np.eye(2))
         self.bodies, self._tip_terms, self._tip_offset = self._build_bodies()
@@ -119,7 +128,7 @@ class ArmModel:
             if link.com_normal_m:
                 terms.append((orientation, link.com_normal_m, 0.5 * math.pi))
             bodies.append(Body(link.name, carrier or link.name, link.mass_kg, tuple(terms),
-                               (0.0, link.lateral_m, h), orientation, np.diag(link.inertia_kg_m2)))
+                               (0.0, link.lateral_m, h), orientation, link.inertia_tensor()))
             return link
 
         if p.kind == "parallel_drive":
@@ -181,25 +190,26 @@ class ArmModel:
         theta = self._transform @ (q[1:] if self._yaw else q)
         return yaw, theta
 
-    def _planar_point(self, terms, offset, theta):
+    def _planar_point(self, terms, offset, theta, tilted=True):
+        """Mechanism-frame point (before yaw); ``tilted`` for a point that moves with a planar link."""
         point = np.array(offset, dtype=theta.dtype)
         for index, length, phase in terms:
             angle = theta[index] + phase
             point = point + length * np.array([np.cos(angle), 0 * angle, np.sin(angle)])
-        return point
+        return self._pivot + self._tilt @ (point - self._pivot) if tilted else point
 
-    def _point_jacobian(self, terms, offset, q):
+    def _point_jacobian(self, terms, offset, q, tilted=True):
         """World position (3,) and its Jacobian (3, n) of a point given by planar terms."""
         yaw, theta = self._split(q)
         rz = _rot_yaw(yaw)
-        local = self._planar_point(terms, offset, theta)
+        local = self._planar_point(terms, offset, theta, tilted)
         jac = np.zeros((3, self.n), dtype=local.dtype)
         first = 1 if self._yaw else 0
         if self._yaw:
             jac[:, 0] = np.array([-local[1], local[0], 0 * local[0]]) @ rz.T
         for index, length, phase in terms:
             angle = theta[index] + phase
-            d = length * np.array([-np.sin(angle), 0 * angle, np.cos(angle)])
+            d = self._tilt @ (length * np.array([-np.sin(angle), 0 * angle, np.cos(angle)]))
             jac[:, first:] += np.outer(rz @ d, self._transform[index])
         return self._r0 @ rz @ local, self._r0 @ jac
 
@@ -207,8 +217,9 @@ class ArmModel:
         """Rotation (3x3, body to world) and mass-centre position (3,) of one body."""
         yaw, theta = self._split(q)
         rz = _rot_yaw(yaw)
-        rot = rz if body.orientation is None else rz @ _rot_pitch(theta[body.orientation])
-        return self._r0 @ rot, self._r0 @ rz @ self._planar_point(body.terms, body.offset_m, theta)
+        tilted = body.orientation is not None
+        rot = rz @ self._tilt @ _rot_pitch(theta[body.orientation]) if tilted else rz
+        return self._r0 @ rot, self._r0 @ rz @ self._planar_point(body.terms, body.offset_m, theta, tilted)
 
     def tip_position(self, q) -> np.ndarray:
         """Tip position in the world frame (m)."""
@@ -246,14 +257,14 @@ class ArmModel:
         first = 1 if self._yaw else 0
         out = []
         for body in self.bodies:
-            _, jv = self._point_jacobian(body.terms, body.offset_m, q)
+            _, jv = self._point_jacobian(body.terms, body.offset_m, q, tilted=body.orientation is not None)
             jw = np.zeros((3, self.n), dtype=jv.dtype)
             if self._yaw:
                 jw[:, 0] = self._r0 @ np.array([0.0, 0.0, 1.0])
             rot = rz
             if body.orientation is not None:
-                rot = rz @ _rot_pitch(theta[body.orientation])
-                jw[:, first:] += np.outer(self._r0 @ rz @ np.array([0.0, -1.0, 0.0]),
+                rot = rz @ self._tilt @ _rot_pitch(theta[body.orientation])
+                jw[:, first:] += np.outer(self._r0 @ rz @ self._tilt @ np.array([0.0, -1.0, 0.0]),
                                           self._transform[body.orientation])
             out.append((jv, jw, self._r0 @ rot))
         return out
@@ -382,11 +393,18 @@ class ArmModel:
             if rho2 < lateral ** 2:
                 raise UnreachableError(f"{self.name}: target {target} is inside the lateral offset "
                                        f"({abs(lateral):.4f} m) of the arm plane")
-            radial = math.sqrt(rho2 - lateral ** 2)
+            # in the tilted plane: height above the pivot fixes w, and with it the lateral offset
+            c, s = self._tilt[1, 1], self._tilt[2, 1]
+            w = (target[2] - height - lateral * s) / c
+            lateral_tilted = lateral * c - w * s
+            if rho2 < lateral_tilted ** 2:
+                raise UnreachableError(f"{self.name}: target {target} is inside the lateral offset "
+                                       f"({abs(lateral_tilted):.4f} m) of the tilted arm plane")
+            radial = math.sqrt(rho2 - lateral_tilted ** 2)
             planar_targets = []
             for u in (radial, -radial):
-                yaw = math.atan2(target[1], target[0]) - math.atan2(lateral, u)
-                planar_targets.append((yaw, u, target[2] - height))
+                yaw = math.atan2(target[1], target[0]) - math.atan2(lateral_tilted, u)
+                planar_targets.append((yaw, u, w))
         else:
             if target.shape != (2,):
                 raise ValueError(f"{self.name}: a planar tip target is a 2-vector, got {target.shape}")

@@ -17,6 +17,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ._fields import Fields, load_yaml
 from .errors import ParameterError
 from .paths import config_dir
@@ -43,6 +45,15 @@ class LinkParams:
     com_normal_m: float = 0.0
     """Mass centre off the link's axis in the arm's plane (m), towards the axis turned by +90°
     (a real link's balance error across its axis; 0 in every design set)."""
+    inertia_products_kg_m2: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Centroidal products (I_xy, I_xz, I_yz) in the link's frame (x along it, y lateral, z its
+    normal in the plane), as in a URDF ``<inertia>``: a principal direction off the joint axis,
+    which the thesis's decoupling assumes away (YT §3.5 (iii), §6.2.3); 0 in every design set."""
+
+    def inertia_tensor(self) -> np.ndarray:
+        """Centroidal inertia (kg m²), 3x3 in the link's frame."""
+        (ixx, iyy, izz), (ixy, ixz, iyz) = self.inertia_kg_m2, self.inertia_products_kg_m2
+        return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
 
 
 @dataclass(frozen=True)
@@ -93,6 +104,8 @@ class ServoDesign:
 
 SERVO_DESIGN_LIMITS = (0.01, 100.0)
 """Range accepted for each factor of ServoDesign: a factor outside it is a failed fit, not an arm."""
+MAX_SHOULDER_AXIS_TILT_DEG = 10.0
+"""A larger shoulder misalignment is a different arm, not an imperfection of this one."""
 
 
 @dataclass(frozen=True)
@@ -114,6 +127,11 @@ class ArmParameters:
     catalogue_overrides: dict[str, Any] = field(default_factory=dict)
     """Values of the motor catalogue (config/motors.yaml) this set changes, as a nested mapping of
     the catalogue's own keys (``sensors: {isolation_gain_v_per_v: ...}``); lists replace whole."""
+    shoulder_axis_tilt_rad: float = 0.0
+    """The planar joints' common axis turned about the radial axis, its lateral end up (rad):
+    a misalignment of the real arm's shoulder, 0 in the design sets. It gives the base yaw an
+    inertial coupling to each planar joint, -sin(tilt) times that joint's planar angular momentum
+    coefficient (docs/ARM_MODEL.md); base-yaw arms only."""
     provenance: dict[str, Any] = field(default_factory=dict)
     """Free-form record of where fitted values came from (which figure, residuals); not read by code."""
 
@@ -172,11 +190,20 @@ def _link(name: str, f: Fields, kind: str) -> LinkParams | BaseParams:
         f.unknown_keys({"role", "mass_kg", "com_xyz_m", "inertia_kg_m2"})
         return BaseParams(name, f.number("mass_kg", positive=True), f.numbers("com_xyz_m", 3),
                           _check_inertia(f, "inertia_kg_m2"))
-    f.unknown_keys({"role", "length_m", "mass_kg", "com_m", "com_normal_m", "lateral_m", "inertia_kg_m2"})
-    return LinkParams(name=name, role=role, length_m=f.number("length_m", positive=True),
+    f.unknown_keys({"role", "length_m", "mass_kg", "com_m", "com_normal_m", "lateral_m", "inertia_kg_m2",
+                    "inertia_products_kg_m2"})
+    link = LinkParams(name=name, role=role, length_m=f.number("length_m", positive=True),
                       mass_kg=f.number("mass_kg", positive=True), com_m=f.number("com_m"),
                       lateral_m=f.number("lateral_m", 0.0), inertia_kg_m2=_check_inertia(f, "inertia_kg_m2"),
-                      com_normal_m=f.number("com_normal_m", 0.0))
+                      com_normal_m=f.number("com_normal_m", 0.0),
+                      inertia_products_kg_m2=f.numbers("inertia_products_kg_m2", 3, (0.0, 0.0, 0.0)))
+    if any(link.inertia_products_kg_m2):
+        # the full tensor must still be a rigid body's: its principal moments > 0 and a triangle
+        principal = np.linalg.eigvalsh(link.inertia_tensor())
+        if principal[0] <= 0.0 or principal[2] > principal[0] + principal[1] + 1e-12:
+            raise f.error("inertia_products_kg_m2", f"with inertia_kg_m2 {list(link.inertia_kg_m2)} the "
+                          f"principal moments {np.round(principal, 6).tolist()} are not a rigid body's")
+    return link
 
 
 def _joint(name: str, f: Fields) -> JointParams:
@@ -197,8 +224,8 @@ def arm_parameters_from_dict(data: dict, source: str = "<dict>") -> ArmParameter
     """Validate a parameter-set mapping (as read from YAML) into ArmParameters."""
     root = Fields(data, source)
     root.unknown_keys({"name", "description", "kind", "plane", "base_yaw", "gravity_m_s2",
-                       "shoulder_height_m", "joints", "relative_limits_deg", "links", "servo_design",
-                       "catalogue_overrides", "provenance"})
+                       "shoulder_height_m", "shoulder_axis_tilt_deg", "joints", "relative_limits_deg", "links",
+                       "servo_design", "catalogue_overrides", "provenance"})
     kind = root.string("kind", choices=KINDS)
     plane = root.string("plane", choices=("vertical", "horizontal"))
     base_yaw = root.raw("base_yaw", False)
@@ -243,12 +270,17 @@ def arm_parameters_from_dict(data: dict, source: str = "<dict>") -> ArmParameter
             raise root.error("relative_limits_deg", "need lower < upper")
         relative = (math.radians(lo), math.radians(hi))
 
+    tilt_deg = root.number("shoulder_axis_tilt_deg", 0.0, minimum=-MAX_SHOULDER_AXIS_TILT_DEG,
+                           maximum=MAX_SHOULDER_AXIS_TILT_DEG)
+    if tilt_deg and not base_yaw:
+        raise root.error("shoulder_axis_tilt_deg", "a tilted shoulder axis needs a base yaw joint")
     params = ArmParameters(
         name=root.string("name"), description=root.string("description", ""), kind=kind, plane=plane,
         base_yaw=base_yaw, gravity_m_s2=root.number("gravity_m_s2", 9.81, nonnegative=True),
         shoulder_height_m=root.number("shoulder_height_m", 0.0), joints=joints, links=links,
         base=base, relative_limits_rad=relative, source=source,
         servo_design=_servo_design(root, tuple(j.name for j in joints)),
+        shoulder_axis_tilt_rad=math.radians(tilt_deg),
         catalogue_overrides=_mapping(root, "catalogue_overrides"), provenance=_mapping(root, "provenance"))
     _check_geometry(params, root)
     if params.catalogue_overrides:

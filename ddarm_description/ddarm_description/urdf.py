@@ -120,7 +120,8 @@ def generate_urdf(arm: ArmModel, merge_fixed: bool = False) -> UrdfModel:
     p = arm.params
     b = _Builder(p.name)
     pitch_axis = (0.0, -1.0, 0.0)          # a positive planar angle turns x towards z
-    plane_rpy = (0.0, 0.0, 0.0) if p.plane == "vertical" else (-math.pi / 2, 0.0, 0.0)
+    # a vertical plane's shoulder may be tilted about the radial axis (params: base-yaw arms only)
+    plane_rpy = (p.shoulder_axis_tilt_rad, 0.0, 0.0) if p.plane == "vertical" else (-math.pi / 2, 0.0, 0.0)
     h = p.shoulder_height_m
     yaw = p.base_yaw
     joint_effort = {}
@@ -163,16 +164,20 @@ def generate_urdf(arm: ArmModel, merge_fixed: bool = False) -> UrdfModel:
                                 (_BELT_PULLEY_RADIUS_M, 0.0, 0.0), pitch_axis)]
         tip_parent, tip_xyz = ds.name, (ds.length_m, ds.lateral_m, 0.0)
 
-    # Frame origins in the mechanism frame at q = 0, where every planar frame has identity
-    # orientation: a body's inertial origin is its mass centre minus its carrier's origin.
+    # Frame origins and orientations in the mechanism frame at q = 0, where every planar frame
+    # is turned only by the shoulder's tilt: a body's inertial origin is its mass centre relative
+    # to its carrier's origin, in the carrier's axes (the body's own axes there too).
     origin = {"world_base": np.zeros(3), base_frame: np.zeros(3)}
+    turn = {"world_base": np.eye(3), base_frame: np.eye(3)}
+    tilt = arm._tilt if p.plane == "vertical" else np.eye(3)
     for name, _, parent, xyz, _, _, _ in frames:
-        origin[name] = origin[parent] + np.asarray(xyz, float)
+        origin[name] = origin[parent] + turn[parent] @ np.asarray(xyz, float)
+        turn[name] = tilt if parent == base_frame else turn[parent]
     q0 = np.zeros(arm.n)
     bodies = {body.name: body for body in arm.bodies}
 
     def com_in(body, carrier):
-        return arm._r0.T @ arm.body_pose(body, q0)[1] - origin[carrier]
+        return turn[carrier].T @ (arm._r0.T @ arm.body_pose(body, q0)[1] - origin[carrier])
 
     def add_link(name):
         own = [bodies[name]] if name in bodies else []

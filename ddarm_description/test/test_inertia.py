@@ -254,3 +254,88 @@ def test_a_non_finite_off_axis_mass_centre_is_refused(tmp_path, value):
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ParameterError, match="com_normal_m"):
         load_arm_parameters(str(path))
+
+
+def _with_link_fields(name: str, fields: dict[str, dict], **arm_fields):
+    import dataclasses
+
+    from ddarm_description import ArmModel, load_arm_parameters
+    params = load_arm_parameters(name)
+    links = {k: dataclasses.replace(v, **fields.get(k, {})) for k, v in params.links.items()}
+    return ArmModel.from_params(dataclasses.replace(params, links=links, **arm_fields))
+
+
+# each within what its link's second moments admit (|I_yz| ≤ √(S_yy S_zz) and alike): a rigid body
+_PRODUCTS = {"link2": (0.02, 0.001, -0.004), "link3": (-0.003, 0.0005, 0.001), "link4": (0.001, 0.0, 0.0001),
+             "link5": (-0.001, 0.0, -0.0001), "link6": (0.03, -0.002, 0.008)}
+
+
+def test_principal_directions_off_the_joint_axes_add_to_the_base_terms():
+    """Products of inertia on every planar link: G's base terms are the module docstring's
+    c sin + d cos forms with the products subtracted, at 20 configurations to 1e-12 kg m²; the
+    planar block G22, G23, G33 does not change (1e-12)."""
+    arm = _with_link_fields("mit_3dof_unbalanced", {k: {"inertia_products_kg_m2": v} for k, v in _PRODUCTS.items()})
+    for link in arm.params.links.values():
+        principal = np.linalg.eigvalsh(link.inertia_tensor())
+        assert principal[0] > 0 and principal[2] <= principal[0] + principal[1]
+    plain = load_arm("mit_3dof_unbalanced")
+    r, r0 = decoupling_residuals(arm.params), decoupling_residuals(plain.params)
+    assert r.d13 == pytest.approx(r0.d13 - 0.001 - 0.008, abs=1e-15)
+    assert r.c12 == pytest.approx(r0.c12 - 0.02 - 0.001 + 0.001, abs=1e-15)
+    for q in random_configurations(arm, 20, seed=12):
+        g = arm.inertia_matrix(q)
+        assert g[0, 1] == pytest.approx(r.c12 * np.sin(q[1]) + r.d12 * np.cos(q[1]), abs=1e-12)
+        assert g[0, 2] == pytest.approx(r.c13 * np.sin(q[2]) + r.d13 * np.cos(q[2]), abs=1e-12)
+        np.testing.assert_allclose(g[1:, 1:], plain.inertia_matrix(q)[1:, 1:], atol=1e-12)
+
+
+def test_a_tilted_shoulder_couples_the_base_by_each_joints_planar_momentum():
+    """The shoulder axis turned 3° about the radial axis: G1j = cos ε G1j(0) − sin ε Σ_k Gkj(0)
+    over the planar joints (the planar angular momentum about the tilted axis), the planar block
+    unchanged, at 20 configurations to 1e-12 kg m²; inverse kinematics returns the configuration
+    that put the tip there (1e-9 rad)."""
+    eps = np.radians(3.0)
+    arm = _with_link_fields("mit_3dof_identified", {}, shoulder_axis_tilt_rad=eps)
+    plain = load_arm("mit_3dof_identified")
+    for q in random_configurations(arm, 20, seed=13):
+        g, g0 = arm.inertia_matrix(q), plain.inertia_matrix(q)
+        np.testing.assert_allclose(g[0, 1:], np.cos(eps) * g0[0, 1:] - np.sin(eps) * g0[1:, 1:].sum(axis=0),
+                                   atol=1e-12)
+        np.testing.assert_allclose(g[1:, 1:], g0[1:, 1:], atol=1e-12)
+        solutions = arm.inverse_kinematics(arm.tip_position(q))
+        assert min(np.max(np.abs(s - q)) for s in solutions) < 1e-9
+
+
+@pytest.mark.parametrize("products, match", [
+    ([0.0, float("nan"), 0.0], "inertia_products_kg_m2"), ([float("inf"), 0.0, 0.0], "inertia_products_kg_m2"),
+    ([0.0, 0.0], "inertia_products_kg_m2"), ("x", "inertia_products_kg_m2"),
+    ([0.0, 0.0, 0.9], "not a rigid body"), ([0.2, 0.0, 0.0], "not a rigid body")])
+def test_a_bad_product_of_inertia_is_refused(tmp_path, products, match):
+    """NaN, inf, a wrong length or a tensor no rigid body has (a principal moment ≤ 0, or one
+    larger than the other two together) is refused with the field named."""
+    import yaml
+
+    from ddarm_description.errors import ParameterError
+    from ddarm_description.params import load_arm_parameters, resolve_arm_path
+    data = yaml.safe_load(resolve_arm_path("mit_3dof").read_text())
+    data["links"]["link6"]["inertia_products_kg_m2"] = products
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ParameterError, match=match):
+        load_arm_parameters(str(path))
+
+
+@pytest.mark.parametrize("arm_name, value, match", [
+    ("mit_3dof", float("nan"), "finite"), ("mit_3dof", float("inf"), "finite"), ("mit_3dof", "x", "number"),
+    ("mit_3dof", 12.0, "<= 10"), ("mit_3dof", -12.0, ">= -10"), ("kd_lab_arm", 1.0, "base yaw")])
+def test_a_bad_shoulder_axis_tilt_is_refused(tmp_path, arm_name, value, match):
+    import yaml
+
+    from ddarm_description.errors import ParameterError
+    from ddarm_description.params import load_arm_parameters, resolve_arm_path
+    data = yaml.safe_load(resolve_arm_path(arm_name).read_text())
+    data["shoulder_axis_tilt_deg"] = value
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ParameterError, match=match):
+        load_arm_parameters(str(path))

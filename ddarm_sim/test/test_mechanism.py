@@ -340,11 +340,42 @@ def test_linkage_with_mass_centres_off_their_axes_matches_the_model():
     links["link3"] = dataclasses.replace(links["link3"], com_normal_m=0.02)
     model = ArmModel.from_params(dataclasses.replace(params, links=links))
     q = np.radians([0.0, 90.0, -5.0])
+    _holds_still_and_follows_the_model(model, q, model.gravity_torque(q) + np.array([0.0, 0.0, 20.0]))
+
+
+def _holds_still_and_follows_the_model(model, q, drive, velocities=(None,)):
+    """The gravity feed-forward holds the linkage at q (1e-7 rad over 200 steps); then, from q at
+    each of ``velocities``, 20 steps of ``drive`` (Nm) follow the model at the per-step tolerance."""
     with Mechanism(model) as m:
         m.reset(q)
         for _ in range(200):
             m.step(model.gravity_torque(q))
         moved, _ = m.state()
         np.testing.assert_allclose(moved, q, atol=1e-7)
-        errors = _step_errors(model, m, q, lambda k: model.gravity_torque(q) + np.array([0.0, 0.0, 20.0]), 20)
-    assert np.max(np.abs(errors)) < STEP_TOL_RAD_S2
+        for qd0 in velocities:
+            errors = _step_errors(model, m, q, lambda k: drive, 20, qd0)
+            assert np.max(np.abs(errors)) < STEP_TOL_RAD_S2
+
+
+@pytest.mark.parametrize("tilt_deg, products", [
+    (0.0, {"link6": (0.03, -0.002, 0.008), "link3": (-0.003, 0.0005, 0.001)}), (3.0, {})])
+def test_linkage_with_products_of_inertia_or_a_tilted_shoulder_matches_the_model(tilt_deg, products):
+    """The URDF carries a link's products of inertia and a tilted shoulder as the model has them:
+    the gravity feed-forward holds the arm still (1e-7 rad over 200 steps) and, under a 60 Nm joint-3
+    torque, each step's accelerations, the base's cross-acceleration among them, match the model
+    at the per-step tolerance (from rest and moving)."""
+    import dataclasses
+
+    from ddarm_description import ArmModel, load_arm_parameters
+    params = load_arm_parameters("mit_3dof_identified")
+    links = {k: dataclasses.replace(v, inertia_products_kg_m2=products[k]) if k in products else v
+             for k, v in params.links.items()}
+    model = ArmModel.from_params(dataclasses.replace(params, links=links,
+                                                     shoulder_axis_tilt_rad=np.radians(tilt_deg)))
+    q = np.radians([0.0, 90.0, -5.0])
+    drive = model.gravity_torque(q) + np.array([0.0, 0.0, 60.0])
+    _holds_still_and_follows_the_model(model, q, drive, (None, np.array([1.0, -1.5, 2.0])))
+    # what the imperfection adds to the base's cross-acceleration is large against the tolerance
+    plain = ArmModel.from_params(params)
+    added = model.forward_dynamics(q, np.zeros(3), drive)[0] - plain.forward_dynamics(q, np.zeros(3), drive)[0]
+    assert abs(added) > 2 * STEP_TOL_RAD_S2
