@@ -14,6 +14,12 @@ if [ -f "$DDARM_ROOT/install/setup.bash" ]; then
   [ "$_ddarm_nounset" = 1 ] && set -u
 fi
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# decided where env.sh is first sourced: did the caller choose the domain? (experiment runs hold a
+# free one of the shared pool otherwise, docs/EXPERIMENTS.md)
+if [ -z "${DDARM_DOMAIN_PRESET:-}" ]; then
+  if [ -n "${ROS_DOMAIN_ID:-}" ]; then DDARM_DOMAIN_PRESET=1; else DDARM_DOMAIN_PRESET=0; fi
+  export DDARM_DOMAIN_PRESET
+fi
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 export PYTHONUNBUFFERED=1

@@ -204,3 +204,39 @@ def test_reproduce_composed_runs_every_experiment_in_one_process(tmp_path, monke
     calls.clear()
     reproduce.main(["--out", str(tmp_path), "motor_constant"])
     assert calls == [("motor_constant", False)]
+
+
+@pytest.mark.parametrize("preset", [None, "0", "1"])
+def test_a_run_holds_a_free_ros_domain_unless_the_caller_chose_one(tmp_path, monkeypatch, preset):
+    """Two experiments at once on one domain see each other's traffic (the recorder then finds
+    stamps going backwards). Without an env a run takes a free domain of the shared pool, held
+    while it runs, unless the caller chose ROS_DOMAIN_ID (env.sh's DDARM_DOMAIN_PRESET=1)."""
+    from ddarm_description.testing import LOCK_DIR, SAFE_DOMAIN_IDS
+    from ddarm_tools.experiments import runner
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def fake_graph(run_dir, env):
+        import fcntl
+        seen["domain"] = int(env["ROS_DOMAIN_ID"])
+        with open(LOCK_DIR / f"{env['ROS_DOMAIN_ID']}.lock", "w") as handle:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                seen["locked"] = False
+            except BlockingIOError:
+                seen["locked"] = True             # held by the run
+        raise Stop
+    monkeypatch.setattr(runner, "Graph", fake_graph)
+    monkeypatch.setenv("ROS_DOMAIN_ID", "42")
+    if preset is None:
+        monkeypatch.delenv(runner.DOMAIN_PRESET, raising=False)
+    else:
+        monkeypatch.setenv(runner.DOMAIN_PRESET, preset)
+    with pytest.raises(Stop):
+        runner.run_experiment(load_experiment("step_pv"), tmp_path, short=True)
+    if preset == "1":
+        assert seen["domain"] == 42
+    else:
+        assert seen["domain"] in SAFE_DOMAIN_IDS and seen["locked"]

@@ -74,11 +74,21 @@ def _wait_for_sim(sim, timeout: float, started: float, progress: Progress | None
                 progress(simulated, time.monotonic() - started)
 
 
+DOMAIN_PRESET = "DDARM_DOMAIN_PRESET"
+"""Set to 1 by scripts/env.sh when its caller gave ROS_DOMAIN_ID: runs then use that domain."""
+
+
 def run_experiment(experiment: Experiment, out_root: Path, short: bool = False,
                    env: dict[str, str] | None = None, timeout_factor: float = 30.0,
                    progress: Progress | None = None, composed: bool = False) -> RunResult:
     """Run ``experiment`` (its short form for CI when ``short``) and analyse its bag. ``composed``:
-    every node in one process (``composed_graph``) instead of one process each."""
+    every node in one process (``composed_graph``) instead of one process each. Without ``env``
+    the run holds a free ROS domain of the shared pool, so two runs at once never see each other's
+    traffic, unless the caller chose ROS_DOMAIN_ID (scripts/env.sh marks that DDARM_DOMAIN_PRESET=1)."""
+    if env is None and os.environ.get(DOMAIN_PRESET) != "1":
+        from ddarm_description.testing import held_domain
+        with held_domain() as (_, held_env):
+            return run_experiment(experiment, out_root, short, held_env, timeout_factor, progress, composed)
     stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
     run_dir = out_root / f"{experiment.name}{'-short' if short else ''}-{stamp}"
     run_dir.mkdir(parents=True, exist_ok=False)
