@@ -167,6 +167,27 @@ def test_cli_coupling(demo_bag, tmp_path):
     assert r["frequency_hz"] == pytest.approx(P.coupling_hz, rel=1e-6)
 
 
+def test_cli_coupling_bounds_a_passive_axis_stuck_on_one_resolver_count(tmp_path, capsys):
+    """Table 7-II read as the thesis did, on the measured (16-bit) angles: a passive axis that
+    never leaves its count has no ratio, only the bound at one count (2π / 2^16 rad) over the
+    active axis's peak to peak, marked upper_bound; a float velocity stuck the same way is still an
+    error (no resolution to bound it by)."""
+    t = np.arange(4000) / 1000.0
+    count = 2 * np.pi / 2 ** load_arm("mit_3dof").catalogue.sensors.resolver_bits
+    position = np.zeros((t.size, 3))
+    position[:, 2] = count * np.round(0.1 * np.sin(2 * np.pi * 5.0 * t) / count)
+    position[:, 0] = 1234 * count
+    bag = synthetic.write_bag(tmp_path / "stuck.mcap",
+                              [synthetic.joint_states(bagio.JOINT_STATES, synthetic.JOINTS, t, position, position,
+                                                      position)])
+    m = analyze(tmp_path, "coupling", "--bag", str(bag), "--active", "joint3", "--passive", "joint1")
+    r = m["passive"]["joint1"]
+    assert r["upper_bound"] and r["ratio_db"] == pytest.approx(20 * np.log10(count / np.ptp(position[:, 2])), abs=1e-9)
+    assert main(["coupling", "--bag", str(bag), "--out", str(tmp_path / "v"), "--active", "joint3", "--passive",
+                 "joint1", "--signal", f"{bagio.JOINT_STATES}:velocity"]) != 0
+    assert "does not move at all" in capsys.readouterr().err
+
+
 def test_cli_torque_ripple(demo_bag, tmp_path):
     m = analyze(tmp_path, "torque-ripple", "--bag", str(demo_bag), "--joint", "joint3")
     motor = load_arm("mit_3dof").catalogue.motor("bl25")

@@ -93,11 +93,13 @@ def test_a_validation_row_cannot_be_fitted(tmp_path):
 
 
 def test_bad_command_lines_are_refused(capsys):
-    for argv in (["--tolerance-pct", "nan"], ["--tolerance-pct", "0"], ["--max-runs", "0"], ["--only", "kp"]):
+    for argv in (["--tolerance-pct", "nan"], ["--tolerance-pct", "0"], ["--max-runs", "0"], ["--only", "kp"],
+                 ["--tolerance-db", "inf"], ["--tolerance-db", "6"], ["--tolerance-db", "-1"]):
         with pytest.raises(SystemExit) as exit_:
             idf.main(argv)
         assert exit_.value.code == 2
-    assert "--max-runs must be >= 1" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--max-runs must be >= 1" in err and "--tolerance-db must be in (0, 6)" in err
 
 
 def test_identify_fits_the_pv_loop_to_the_thesis_delay_through_the_graph(tmp_path):
@@ -176,10 +178,41 @@ def test_one_value_fitted_to_two_rows_in_db_meets_their_mean(tmp_path, monkeypat
         return SimpleNamespace(rows={row: 20 * math.log10(n) + offset}, run_dir=run_dir)
     monkeypatch.setattr(runner, "run_experiment", fake_run)
     (balance,) = [f for f in idf.UNKNOWNS if f.name == "forearm_balance"]
-    result = idf.identify("mit_3dof", "x", [balance], tmp_path, True, False, 0.01, 6, log=lambda _line: None)
+    result = idf.identify("mit_3dof", "x", [balance], tmp_path, True, False, 0.01, 6, log=lambda _line: None,
+                          tolerance_db=0.05)
     record = result.data["provenance"]["unknowns"]["forearm_balance"]
     assert record["converged"] and record["value"] == pytest.approx(0.02, rel=0.01)
     assert abs(record["residual_db"]) < 0.1
     assert record["rows"]["yt.t72.m2m1.95.0p5hz"]["measured"] == pytest.approx(-49.0, abs=0.1)
     assert record["rows"]["yt.t72.m2m1.95.5hz"]["measured"] == pytest.approx(-30.0, abs=0.1)
     assert result.data["links"]["link6"]["com_normal_m"] == record["value"]
+
+
+@pytest.mark.parametrize("tolerance_db, converges", [(idf.DB_TOLERANCE, True), (0.05, False)])
+def test_a_db_fit_stops_within_the_db_tolerance_on_rows_read_in_counts(tmp_path, monkeypatch, tolerance_db, converges):
+    """Table 7-II's rows are peak to peak of resolver counts, so a row moves in steps: here the
+    fake runner's rows are the linear coupling's rounded to 0.8 dB (a count of a 12-count swing).
+    The fit stops within the dB tolerance (0.5 dB, inside the ±6 dB acceptance); asked for 0.05 dB
+    it cannot get there, and says so instead of claiming a fit."""
+    import math
+    from types import SimpleNamespace
+
+    from ddarm_tools.experiments import runner
+    offsets = {"coupling_m2m1_95_0p5hz": ("yt.t72.m2m1.95.0p5hz", -48.0 - 20 * math.log10(0.02)),
+               "coupling_m2m1_95_5hz": ("yt.t72.m2m1.95.5hz", -31.0 - 20 * math.log10(0.02))}
+
+    def fake_run(experiment, out_root, short, composed):
+        data = yaml.safe_load(open(experiment.sim["arm"]))
+        n = data["links"]["link6"]["com_normal_m"]
+        row, offset = offsets[experiment.name]
+        run_dir = tmp_path / f"{experiment.name}-{n}"
+        run_dir.mkdir(exist_ok=True)
+        return SimpleNamespace(rows={row: 0.8 * round((20 * math.log10(n) + offset) / 0.8) + 0.3}, run_dir=run_dir)
+    monkeypatch.setattr(runner, "run_experiment", fake_run)
+    (balance,) = [f for f in idf.UNKNOWNS if f.name == "forearm_balance"]
+    result = idf.identify("mit_3dof", "x", [balance], tmp_path, True, False, 0.02, 6, log=lambda _line: None,
+                          tolerance_db=tolerance_db)
+    record = result.data["provenance"]["unknowns"]["forearm_balance"]
+    assert record["converged"] is converges
+    assert abs(record["residual_db"]) <= (tolerance_db if converges else 0.8)
+    assert result.data["provenance"]["tolerance_db"] == tolerance_db

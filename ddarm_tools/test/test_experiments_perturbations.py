@@ -108,3 +108,33 @@ def test_the_coupling_prediction_follows_the_passive_joints_velocity_loop(tmp_pa
     w = 2 * math.pi * 5.0
     assert P.predicted_coupling_ratio(servo_arm, plant_arm, Q_COUPLING, 2, 1, 5.0) == pytest.approx(
         abs(gp[1, 2]) * w / math.hypot(gp[1, 1] * w, kv), rel=1e-9)
+
+
+def test_coupling_rows_are_compared_as_read_and_as_the_true_coupling(tmp_path, monkeypatch):
+    """A coupling row is Table 7-II's reading (resolver counts), the design model predicts the true
+    coupling: perturb reports the ratio of both. A fake runner answers every experiment with a row
+    and, for the coupling runs, a true coupling 3 dB below it on the unperturbed arm and 1 dB below
+    on the perturbed ones: the row's ratio and the true one differ by those 2 dB."""
+    from types import SimpleNamespace
+
+    from ddarm_tools.experiments import runner
+
+    def fake_run(experiment, out_root, short=False, composed=False):
+        perturbed = str(experiment.sim["arm"]).endswith(".yaml")
+        row = P.EXPERIMENTS[experiment.name]
+        value = (-40.0 if perturbed else -46.0) if P._is_db(row) else (2.0 if perturbed else 2.5)
+        truth = value - (1.0 if perturbed else 3.0)
+        run_dir = tmp_path / f"{experiment.name}-{len(list(tmp_path.iterdir()))}"
+        run_dir.mkdir()
+        return SimpleNamespace(rows={row: value}, run_dir=run_dir,
+                               metrics={"analyses": {"coupling_truth": {"passive": {
+                                   "joint2": {"fundamental_ratio_db": truth}}}}})
+    monkeypatch.setattr(runner, "run_experiment", fake_run)
+    results = P.run("mit_3dof_identified", tmp_path, short=True, composed=False, log=lambda _line: None)
+    for r in results:
+        if P._is_db(r["row"]):
+            assert r["measured_ratio"] == pytest.approx(10 ** (6.0 / 20))
+            assert r["true_ratio"] == pytest.approx(10 ** (8.0 / 20))
+        else:
+            assert "true_ratio" not in r
+    assert "true coupling's ratio" in P.markdown(results, "mit_3dof_identified")

@@ -64,21 +64,25 @@ def test_step_short_forms(env, tmp_path, name):
     assert (result.run_dir / "report.md").exists() and (result.run_dir / "step" / "step_response.png").exists()
 
 
-def test_coupling_short_form_ideal_decoupled_identified_at_the_thesis_and_unbalanced_worse(env, tmp_path):
-    """Table 7-II's 95° motor 2 -> motor 1 row at 5 Hz, joint 2 passive in its velocity loop. The
-    ideal arm is decoupled: below -60 dB (0.08 rad x 1e-3: under one 16-bit resolver count, 96 µrad).
-    The identified arm (its forearm fitted across its axis to this row and the 0.5 Hz one) within
-    the ±6 dB acceptance of the thesis's -31 dB; the unbalanced arm (g6 = 0.08 m along the axis,
-    m4 != m5) at least 10 dB above the ideal one."""
+def test_coupling_short_form_ideal_at_the_resolver_floor_identified_at_the_thesis_and_unbalanced_worse(env, tmp_path):
+    """Table 7-II's 95° motor 2 -> motor 1 row at 5 Hz, joint 2 passive in its velocity loop, read
+    as the thesis did (peak to peak of the resolver angles). The ideal arm is decoupled: its true
+    coupling (sine fit on the ground truth) is below -60 dB, under one 16-bit count (96 µrad) of
+    the 0.08 rad drive, so the row reads the resolver's floor: at least one count peak to peak
+    (-64.4 dB of the 0.16 rad swing) and far below the thesis's -31 dB. The identified arm (its
+    forearm fitted across its axis to this row and the 0.5 Hz one) within the ±6 dB acceptance of
+    -31 dB; the unbalanced arm (g6 = 0.08 m along the axis, m4 != m5) at least 10 dB above the floor."""
     experiment = load_experiment("coupling_m2m1_95_5hz")
     ideal = run_experiment(replace(experiment, sim={**experiment.sim, "arm": "mit_3dof"}), tmp_path, short=True,
                            env=env)
     identified = run_experiment(experiment, tmp_path, short=True, env=env)
     unbalanced = run_experiment(load_experiment("coupling_m2m1_95_5hz_unbalanced"), tmp_path, short=True, env=env)
-    # the rows: the passive/active ratio at the excitation frequency
     i, d = (r.rows["yt.t72.m2m1.95.5hz"] for r in (ideal, identified))
     u = unbalanced.rows["yt.t72.m2m1.95.5hz.unbalanced"]
-    assert i < -60.0 and abs(d - (-31.0)) <= 6.0 and u > i + 10.0, (i, d, u)
+    one_count_db = 20 * np.log10(2 * np.pi / 2 ** 16 / 0.16)
+    assert one_count_db - 0.5 <= i < -50.0 and abs(d - (-31.0)) <= 6.0 and u > i + 10.0, (i, d, u)
+    truth = ideal.metrics["analyses"]["coupling_truth"]["passive"]["joint2"]["fundamental_ratio_db"]
+    assert truth < -60.0, truth
     assert json.loads((identified.run_dir / "metrics.json").read_text())["rows"]
 
 

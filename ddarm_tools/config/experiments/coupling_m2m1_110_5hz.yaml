@@ -6,9 +6,9 @@ description: >
   Joint 2 sits in the vertical plane: its passive mode outputs the arm model's gravity torque
   at its measured angle and the PV law's velocity loop, -K_v q', with no position feedback (the
   reading of 'not servoing' that reads like the thesis, docs/IDENTIFICATION.md); with the
-  gravity torque alone it would drift, free it would fall within a second. Passive-to-active ratio in dB at the excitation frequency (sine fit; peak to peak, the
-  thesis's measure, is dominated by the slow drift of an axis held only against gravity), on the
-  ground-truth angles.
+  gravity torque alone it would drift, free it would fall within a second. Row: the thesis's measure, peak-to-peak of the passive over the active axis's resolver
+  angle (YT §7.4); beside it (coupling_truth) the ratio at the excitation frequency (sine fit) on
+  the ground-truth angles, the arm's coupling below the resolver's floor (docs/IDENTIFICATION.md).
 source: "YT §7.4, Table 7-II"
 duration_s: 2.0
 short_duration_s: 1.0
@@ -19,6 +19,7 @@ servos:
   joint3: {mode: position, reference_source: commander}
 commander: {profile: sine, start: immediate, amplitude: [0.0, 0.0, 0.08], frequency_hz: 5.0, duration_s: 2.0}
 analyses:
-  - {command: coupling, args: [--active, joint3, --passive, joint2, --skip-s, "0.5", --signal, "/ddarm/sim/true_joint_states:position"]}
+  - {command: coupling, args: [--active, joint3, --passive, joint2, --skip-s, "0.5", --signal, "/ddarm/joint_states:position"]}
+  - {command: coupling, label: coupling_truth, args: [--active, joint3, --passive, joint2, --skip-s, "0.5", --signal, "/ddarm/sim/true_joint_states:position"]}
 rows:
-  yt.t72.m2m1.110.5hz: coupling:passive.joint2.fundamental_ratio_db
+  yt.t72.m2m1.110.5hz: coupling:passive.joint2.ratio_db

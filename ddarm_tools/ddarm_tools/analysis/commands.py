@@ -292,7 +292,9 @@ def run_open_loop(ctx: Context, report: Report, arm, u_signal: Signal, y_signal:
 
 # --------------------------------------------------------------------------------- coupling
 def run_coupling(ctx: Context, report: Report, active: str, passive: list[str], signal: Signal,
-                 frequency_hz, skip_s: float) -> dict[str, cp.CouplingResult]:
+                 frequency_hz, skip_s: float, resolver_count_rad: float | None = None) -> dict[str, cp.CouplingResult]:
+    """``resolver_count_rad``: one count of the measured angles (``JOINT_STATES``), the bound of a
+    passive axis stuck on one count; the ground truth's bound is its double spacing."""
     if active in passive:
         raise AnalysisInputError(f"joint {active} cannot be both active and passive")
     data = ctx.read([signal.topic])
@@ -300,8 +302,12 @@ def run_coupling(ctx: Context, report: Report, active: str, passive: list[str], 
     results = {}
     for p in passive:
         values = ctx.samples(data, signal, p)[1]
-        # the ground truth is a double: an axis that does not move is still below its spacing
-        resolution = float(np.spacing(np.max(np.abs(values)))) if signal.topic == bagio.TRUE_JOINT_STATES else None
+        # an axis that does not move is still below the signal's step: a double's spacing, a count
+        if signal.topic == bagio.TRUE_JOINT_STATES:
+            resolution = float(np.spacing(np.max(np.abs(values))))
+        else:
+            measured_angle = signal.topic == bagio.JOINT_STATES and signal.field == "position"
+            resolution = resolver_count_rad if measured_angle else None
         results[p] = cp.coupling_ratio(t, a, values, frequency_hz, skip_s, resolution)
     report.metrics.update(active=active, signal=str(signal), passive={p: _metrics(r) for p, r in results.items()})
     first = next(iter(results.values()))
@@ -315,7 +321,8 @@ def run_coupling(ctx: Context, report: Report, active: str, passive: list[str], 
                    f"{'< ' if r.upper_bound else ''}{r.fundamental_ratio_db:.1f} dB"] for p, r in results.items()])
     if bound:
         report.text("A passive axis marked < did not move at all over the analysed periods: its coupling is "
-                    "below the bound at the signal's resolution (the spacing of double-precision values).")
+                    "below the bound at the signal's resolution (one resolver count of the measured angles, the "
+                    "spacing of double-precision values of the ground truth).")
     thesis_table(report, [("yt.coupling.worst", max(r.ratio_db for r in results.values()))])
     keep = (t >= first.window_s[0]) & (t <= first.window_s[1])
     fig, axes = plt.subplots(len(results) + 1, 1, figsize=(7.0, 2.4 * (len(results) + 1)), sharex=True)
@@ -613,10 +620,10 @@ def _coupling_options(p):
 
 
 @analysis("coupling", "Axis coupling (Table 7-II)", "Table 7-II: peak-to-peak ratio of passive to active axis (dB)",
-          arguments=_coupling_options)
+          arm=True, arguments=_coupling_options)
 def _coupling(ctx, report, arm, args, sig):
     run_coupling(ctx, report, args.active, args.passive, Signal.parse(args.signal, args.active), args.frequency,
-                 args.skip_s)
+                 args.skip_s, 2.0 * np.pi / arm.catalogue.sensors.resolver_counts_per_rev)
 
 
 def _ripple_options(p):

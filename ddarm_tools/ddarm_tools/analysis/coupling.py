@@ -7,9 +7,9 @@ start transient) with its mean removed, as Table 7-II does. Because a peak-to-pe
 counts any drift or noise of the free-floating passive axis, the ratio of the amplitudes at the
 excitation frequency (least-squares sine fit with an offset and a linear drift) is reported
 beside it. A passive axis that does not move at all gives no ratio, only a bound: given the
-signal's ``resolution`` (the simulator's ground truth: the spacing of double-precision values at
-the angle), both ratios are that bound, 20 log10(resolution / peak-to-peak active), marked
-``upper_bound``; without one it is an error (a quantised signal stuck on one count).
+signal's ``resolution`` (one resolver count of the measured angles; the spacing of
+double-precision values of the simulator's ground truth), both ratios are that bound,
+20 log10(resolution / peak-to-peak active), marked ``upper_bound``; without one it is an error.
 """
 from __future__ import annotations
 

@@ -1,13 +1,14 @@
 """`ddarm_tools identify`: fit the arm set's unknowns to the thesis's fit rows, write the identified set.
 
     ddarm_tools identify [--base mit_3dof] [--name mit_3dof_identified] [--only pv_speed ...]
-                         [--short] [--composed] [--tolerance-pct 2] [--max-runs 6]
+                         [--short] [--composed] [--tolerance-pct 2] [--tolerance-db 0.5] [--max-runs 6]
 
 Each unknown is one scalar of the parameter set, fixed by one fit row of
 ``config/thesis_roles.yaml`` (declared before any fit ran; a row declared ``validation`` is never
 fitted, and the command refuses to fit one). For each, the row's experiment runs through the graph
 on a candidate set and the scalar is moved by a secant step in log-log space until the row is
-within the tolerance of the thesis's value, or the runs are spent. Values that move each other's
+within the tolerance of the thesis's value (a dB row: within ``--tolerance-db``, since Table 7-II's
+peak-to-peak of resolver counts moves in steps of a count), or the runs are spent. Values that move each other's
 rows strongly are a ``Coupled`` group, fitted at once by a Newton step in log-log space on as many
 rows (the torque PI's gain and integral time on the torque step's delay and the torque loop's
 bandwidth). The unknowns are fitted one after another in the order of ``UNKNOWNS``, each on the set
@@ -326,9 +327,17 @@ def write_set(data: dict[str, Any], path: Path, header: str = "") -> Path:
     return path
 
 
+DB_TOLERANCE = 0.5
+"""dB: a coupling row read as Table 7-II does, peak to peak of 16-bit resolver angles, moves in
+steps of one count, 0.8 dB at the 95° motor 2 -> motor 1 row's 0.5 Hz swing of about 12 counts;
+far inside the rows' ±6 dB acceptance."""
+
+
 def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: bool, composed: bool,
-             tolerance: float, max_runs: int, log: Callable[[str], None] = print) -> Identified:
-    """Fit ``fits`` in order on ``base_name``; returns the identified set and its chosen runs."""
+             tolerance: float, max_runs: int, log: Callable[[str], None] = print,
+             tolerance_db: float = DB_TOLERANCE) -> Identified:
+    """Fit ``fits`` in order on ``base_name``; returns the identified set and its chosen runs.
+    ``tolerance`` is relative; a dB unknown's rows stop within ``tolerance_db`` (their mean)."""
     from ddarm_description.params import resolve_arm_path
 
     from .runner import calibration_of, run_experiment
@@ -378,8 +387,9 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
             results = fit_vector(measure, targets, start, [list(r) for r in fit.jacobian],
                                  [u.bounds for u in group], tolerance, max_runs)
         else:
+            scalar_tolerance = 10.0 ** (tolerance_db / 20.0) - 1.0 if fit.db else tolerance
             results = [fit_scalar(lambda v: measure([v])[0], targets[0], start[0], fit.exponent, fit.bounds,
-                                  tolerance, max_runs)]
+                                  scalar_tolerance, max_runs)]
         chosen, measured = trials[tuple(r.value for r in results)]
         for u, result in zip(group, results):
             values[u.name] = result.value
@@ -413,7 +423,8 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
     data["provenance"] = {"base": earlier.get("base", base_name),
                           "fitted_at": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
                           "command": "ddarm_tools identify" + (" --short" if short else ""),
-                          "tolerance_pct": 100.0 * tolerance, "roles": "ddarm_tools/config/thesis_roles.yaml",
+                          "tolerance_pct": 100.0 * tolerance, "tolerance_db": tolerance_db,
+                          "roles": "ddarm_tools/config/thesis_roles.yaml",
                           "unknowns": {**earlier.get("unknowns", {}), **provenance}}
     return Identified(data, chosen_runs)
 
@@ -455,11 +466,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--short", action="store_true", help="the experiments' short CI forms")
     p.add_argument("--composed", action="store_true", help="every node in one process (faster)")
     p.add_argument("--tolerance-pct", type=float, default=2.0, help="stop once the row is this close (%%)")
+    p.add_argument("--tolerance-db", type=float, default=DB_TOLERANCE,
+                   help="stop once a dB row (their mean) is this close (dB)")
     p.add_argument("--max-runs", type=int, default=6, help="runs per unknown (or coupled group) at most")
     p.add_argument("--out", type=Path, default=Path("runs/identify"), help="run directories go here")
     a = p.parse_args(argv)
     if not (0.0 < a.tolerance_pct < 50.0 and math.isfinite(a.tolerance_pct)):
         p.error(f"--tolerance-pct must be in (0, 50), got {a.tolerance_pct}")
+    if not (0.0 < a.tolerance_db < 6.0 and math.isfinite(a.tolerance_db)):
+        p.error(f"--tolerance-db must be in (0, 6), got {a.tolerance_db}")
     if a.max_runs < 1:
         p.error(f"--max-runs must be >= 1, got {a.max_runs}")
     chosen = [u for u in UNKNOWNS if a.only is None or u.name in a.only]
@@ -471,7 +486,8 @@ def main(argv: list[str] | None = None) -> int:
     calibration_output = a.calibration_output or (
         (shipped if shipped.is_dir() else output.parent) / f"calibration_{a.name}.yaml")
     try:
-        result = identify(a.base, a.name, chosen, a.out, a.short, a.composed, a.tolerance_pct / 100.0, a.max_runs)
+        result = identify(a.base, a.name, chosen, a.out, a.short, a.composed, a.tolerance_pct / 100.0, a.max_runs,
+                          tolerance_db=a.tolerance_db)
     except (FitError, ValueError, RuntimeError) as exc:
         print(f"ddarm_tools identify: error: {exc}", file=sys.stderr)
         return 1
@@ -486,5 +502,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"ddarm_tools identify: wrote {calibration_output} (from {calibration})")
     failed = [n for n, v in data["provenance"]["unknowns"].items() if not v["converged"]]
     if failed:
-        print(f"ddarm_tools identify: not within {a.tolerance_pct:g} %: {', '.join(failed)}", file=sys.stderr)
+        print(f"ddarm_tools identify: not within {a.tolerance_pct:g} % ({a.tolerance_db:g} dB): {', '.join(failed)}",
+              file=sys.stderr)
     return 0

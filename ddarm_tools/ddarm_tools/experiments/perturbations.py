@@ -17,7 +17,9 @@ is printed beside the design model's:
   (the PV law's gains on the true inertia, ``closed_loop_polynomial``) and the torque-limited one,
   where a sine of amplitude A at ω needs J A ω² = τ_max (τ_max: the drive's torque at the current
   clamp at rest, k_t g I_inst).
-- coupling (the 95° motor 2 -> motor 1 rows, joint 2 passive in its velocity loop): the passive
+- coupling (the 95° motor 2 -> motor 1 rows, joint 2 passive in its velocity loop; compared also
+  as the true coupling's ratio, the run's ``coupling_truth``, which is what the model predicts,
+  where the row's resolver counts add noise to a small swing): the passive
   joint's linearised motion J22 q̈2 + K_v q̇2 = −G23 q̈3 gives |q2/q3| = |G23| ω / √((J22 ω)² + K_v²),
   G from the plant (a payload moves G23 and J22) at the configuration the active joint holds (the
   PV law's static error against the plant's gravity, which a payload the servo does not know makes
@@ -145,6 +147,13 @@ def _ratio(row: str, perturbed: float, unperturbed: float) -> float:
     return 10.0 ** ((perturbed - unperturbed) / 20.0) if _is_db(row) else perturbed / unperturbed
 
 
+def _true_coupling_db(result) -> float:
+    """A coupling run's true coupling (``coupling_truth``: sine fit on the ground truth), dB: what
+    the design model predicts, where the row (Table 7-II's reading) also carries resolver counts."""
+    (passive,) = result.metrics["analyses"]["coupling_truth"]["passive"].values()
+    return float(passive["fundamental_ratio_db"])
+
+
 # ---------------------------------------------------------------- runs
 def perturbed_set(base: dict[str, Any], p: Perturbation) -> dict[str, Any]:
     data = copy.deepcopy(base)
@@ -169,11 +178,15 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
     reference = load_arm(arm)
     experiments = {name: load_experiment(name) for name in EXPERIMENTS}
     measured_base: dict[str, float] = {}
+    true_base: dict[str, float] = {}
     results = []
     for name, row in EXPERIMENTS.items():
         experiment = experiments[name]
         exp = replace(experiment, sim={**experiment.sim, "arm": arm})
-        measured_base[name] = run_experiment(exp, out_root, short=short, composed=composed).rows[row]
+        done = run_experiment(exp, out_root, short=short, composed=composed)
+        measured_base[name] = done.rows[row]
+        if _is_db(row):
+            true_base[name] = _true_coupling_db(done)
         log(f"perturb: {name} on {arm}: {row} = {measured_base[name]:.4g}")
     for p in PERTURBATIONS:
         path = write_set(perturbed_set(base, p), sets_dir / f"{p.name}.yaml")
@@ -202,6 +215,8 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
                      "measured_ratio": _ratio(row, result.rows[row], measured_base[name]),
                      "predicted_unperturbed": before, "predicted_perturbed": after,
                      "predicted_ratio": after / before, "run": str(result.run_dir)}
+            if _is_db(row):
+                entry["true_ratio"] = _ratio(row, _true_coupling_db(result), true_base[name])
             results.append(entry)
             log(f"perturb: {p.name}, {row}: measured × {entry['measured_ratio']:.3f}, "
                 f"design model × {entry['predicted_ratio']:.3f}")
@@ -209,11 +224,12 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
 
 
 def markdown(results: list[dict[str, Any]], arm: str) -> str:
-    lines = [f"| perturbation of `{arm}` | row | unperturbed | perturbed | measured ratio | design model's ratio |",
-             "|---|---|---|---|---|---|"]
+    lines = [f"| perturbation of `{arm}` | row | unperturbed | perturbed | measured ratio | true coupling's ratio "
+             "| design model's ratio |", "|---|---|---|---|---|---|---|"]
     for r in results:
+        true = f"× {r['true_ratio']:.3f}" if "true_ratio" in r else "—"
         lines.append(f"| {r['description']} | `{r['row']}` | {r['unperturbed']:.4g} | {r['perturbed']:.4g} | "
-                     f"× {r['measured_ratio']:.3f} | × {r['predicted_ratio']:.3f} |")
+                     f"× {r['measured_ratio']:.3f} | {true} | × {r['predicted_ratio']:.3f} |")
     return "\n".join(lines) + "\n"
 
 

@@ -202,7 +202,7 @@ def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
         text += ["", "## Dry friction on the passive joint (`mit_3dof_unbalanced_friction`)", "",
                  "The unbalanced arm with 0.5 Nm of dry friction on joint 2, a trial value (not identified): "
                  "at 0.5 Hz the coupling torque stays below the friction and the passive joint does not move "
-                 "(the bound at the double's spacing); at 5 Hz it is 80 times larger (A ω², 0.08 rad against "
+                 "(the bound at one resolver count); at 5 Hz it is 80 times larger (A ω², 0.08 rad against "
                  "0.1 rad) and the joint slips, "
                  "the direction of Table 7-II's frequency trend, which a balance error alone does not give.", "",
                  "| quantity | seed (dB) | unbalanced (dB) | unbalanced with friction (dB) |", "|---|---|---|---|"]
