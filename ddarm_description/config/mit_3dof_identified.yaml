@@ -24,7 +24,7 @@ links:
     role: upper_arm
     length_m: 0.45
     mass_kg: 4.5
-    com_m: 0.157595
+    com_m: 0.13
     lateral_m: -0.03125
     inertia_kg_m2: [0.02, 0.6, 0.59]
   link3:
@@ -55,7 +55,7 @@ links:
     com_m: 0.0
     lateral_m: -0.03125
     inertia_kg_m2: [0.03, 0.65, 0.63]
-    com_normal_m: 0.026034
+    com_normal_m: 0.022322
 servo_design:
   joint1: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
     torque_integral_time_factor: 0.349824}
@@ -72,9 +72,10 @@ catalogue_overrides:
   sensors: {isolation_gain_v_per_v: 113.69763}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-18T19:19:06Z'
+  fitted_at: '2026-12-22T06:17:49Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
+  tolerance_db: 0.5
   roles: ddarm_tools/config/thesis_roles.yaml
   unknowns:
     pv_speed:
@@ -178,18 +179,17 @@ provenance:
       row: yt.t72.m2m1.95.0p5hz
       experiment: coupling_m2m1_95_0p5hz
       thesis: -48.0
-      measured: -47.656462
-      value: 0.026034
-      residual_pct: -0.01
+      measured: -46.693095
+      value: 0.022322
+      residual_pct: -0.21
       converged: true
       runs:
-      - {value: 0.024685, measured: -39.962173}
-      - {value: 0.026034, measured: -39.500908}
-      residual_db: -0.001
+      - {value: 0.022322, measured: -39.518299}
+      residual_db: -0.018
       fitted_on: geometric mean of the rows as amplitude ratios
       rows:
-        yt.t72.m2m1.95.0p5hz: {experiment: coupling_m2m1_95_0p5hz, thesis: -48.0, measured: -47.656462}
-        yt.t72.m2m1.95.5hz: {experiment: coupling_m2m1_95_5hz, thesis: -31.0, measured: -31.345354}
+        yt.t72.m2m1.95.0p5hz: {experiment: coupling_m2m1_95_0p5hz, thesis: -48.0, measured: -46.693095}
+        yt.t72.m2m1.95.5hz: {experiment: coupling_m2m1_95_5hz, thesis: -31.0, measured: -32.343503}
     upper_arm_balance:
       sets: 'links.<upper_arm>.com_m (m, g2): the upper arm''s mass centre along its axis, which breaks (6.4)''s
         c12 = m2 y2 g2 - m4 y4 g4 + m5 y5 g5 + m6 y6 l2 and couples joint 2 to the base as c12 sin α2; the rows
@@ -198,14 +198,14 @@ provenance:
       row: yt.t72.m1base.95.0p5hz
       experiment: coupling_m1base_95_0p5hz
       thesis: -59.0
-      measured: -61.852014
-      value: 0.157595
-      residual_pct: -1.763
+      measured: -60.976602
+      value: 0.13
+      residual_pct: -4.475
       converged: true
       runs:
-      - {value: 0.157595, measured: -54.154478}
-      residual_db: -0.154
+      - {value: 0.13, measured: -54.397652}
+      residual_db: -0.398
       fitted_on: geometric mean of the rows as amplitude ratios
       rows:
-        yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -61.852014}
-        yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -46.456942}
+        yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -60.976602}
+        yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -47.818702}

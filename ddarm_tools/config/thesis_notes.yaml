@@ -51,18 +51,20 @@ yt.ripple.corrected: >-
 yt.coupling.worst: >-
   The worst of the identified arm's Table 7-II rows is the 95° motor 2 → motor 1 row at 5 Hz, a fit
   row, inside the thesis's envelope. On the ideal arm (the table beside) the passive axes barely
-  move: its rows are the floor of a decoupled linkage whose passive joint sits in a velocity loop.
+  move: read as the thesis did, its rows are the resolver's floor (about −60 dB of the drive).
 # Table 7-II rows: the same model choice (the decoupled arm)
 yt.t72.m2m1.95.0p5hz: >-
-  Fitted: the forearm's mass centre 26.0 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
+  Fitted: the forearm's mass centre 22.3 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
   near 95°, where (6.1)'s along-axis term vanishes), one value for the two 95° rows on their mean in
-  dB; joint 2 passive in its servo's velocity loop with the gravity feed-forward, the reading of
-  'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
+  dB, read as the thesis did (peak to peak of the resolver angles); joint 2 passive in its servo's
+  velocity loop with the gravity feed-forward, the reading of 'not servoing' that gives the
+  thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
 yt.t72.m2m1.95.5hz: >-
-  Fitted: the forearm's mass centre 26.0 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
+  Fitted: the forearm's mass centre 22.3 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
   near 95°, where (6.1)'s along-axis term vanishes), one value for the two 95° rows on their mean in
-  dB; joint 2 passive in its servo's velocity loop with the gravity feed-forward, the reading of
-  'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
+  dB, read as the thesis did (peak to peak of the resolver angles); joint 2 passive in its servo's
+  velocity loop with the gravity feed-forward, the reading of 'not servoing' that gives the
+  thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
 yt.t72.m2m1.110.0p5hz: >-
   Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 0.5 dB of 95°,
   where the thesis's rows are 9 dB lower and lower than at 130° and 140°; that dip is not in the
@@ -84,39 +86,41 @@ yt.t72.m2m1.140.5hz: >-
   Predicted from the 95° fit (the off-axis forearm's sin(α3 − α2), joint 2 in its velocity loop;
   docs/IDENTIFICATION.md).
 yt.t72.m2base.95.0p5hz: >-
-  Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
-  fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
-  mass centre 15 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
-  torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
-  in its servo's velocity loop.
+  At the resolver's floor: read as the thesis did (peak to peak of the 16-bit angles) a base that
+  dithers over a count or two reads about −60.4 dB of the 0.1 rad drive on any arm, the ideal one
+  too; the true coupling is −71 dB. The thesis's 0.5 Hz base rows (−57, −59, −59 dB) lie within
+  2.6 dB of such a floor (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.95.5hz: >-
-  Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
-  fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
-  mass centre 15 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
-  torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
-  in its servo's velocity loop.
+  Not met: the base moves a few resolver counts (the true coupling −61 dB). At α3 = −5° the thesis's
+  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0042. A tilted
+  shoulder axis gives it at 2.9° but couples motor 1 to the base 2.6 times as strongly (the motor 1
+  → base rows then 12-18 dB above the thesis's, measured); a principal direction off the forearm's
+  or the crank's axis is bounded by their second moments to 0.011 + 0.002 kg m²
+  (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.110.0p5hz: >-
-  Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
-  fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
-  mass centre 15 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
-  torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
-  in its servo's velocity loop.
+  At the resolver's floor: read as the thesis did (peak to peak of the 16-bit angles) a base that
+  dithers over a count or two reads about −60.4 dB of the 0.1 rad drive on any arm, the ideal one
+  too; the true coupling is −71 dB. The thesis's 0.5 Hz base rows (−57, −59, −59 dB) lie within
+  2.6 dB of such a floor (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.110.5hz: >-
-  Not met: at α3 = −5° the base's coupling to joint 3 needs |G13| ≈ 0.046 kg m², ten times what the
-  fitted forearm gives it (d13 = m6 y6 n6): along the axes c13 ≈ 0.53 kg m², across them a crank
-  mass centre 15 cm off its 15 cm axis. A tilted shoulder axis would give it (the motor's reaction
-  torque about the vertical); the model's axes are exact (docs/IDENTIFICATION.md). The base passive
-  in its servo's velocity loop.
+  Not met: the base moves a few resolver counts (the true coupling −61 dB). At α3 = −5° the thesis's
+  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0042. A tilted
+  shoulder axis gives it at 2.9° but couples motor 1 to the base 2.6 times as strongly (the motor 1
+  → base rows then 12-18 dB above the thesis's, measured); a principal direction off the forearm's
+  or the crank's axis is bounded by their second moments to 0.011 + 0.002 kg m²
+  (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m1base.95.0p5hz: >-
-  Fitted: |c12| = 0.0222 kg m², the (6.4) row that decouples joint 2 from the base, as the upper
-  arm's mass centre 158 mm along its axis (an 8 mm lateral error of the forearm's mass would read
-  the same); one value for both rows on their mean in dB; the base passive in its servo's velocity
-  loop (docs/IDENTIFICATION.md).
+  Fitted: |c12| = 0.0183 kg m², the (6.4) row that decouples joint 2 from the base, as the upper
+  arm's mass centre 130 mm along its axis (a 6.8 mm lateral error of the forearm's mass would read
+  the same); one value for both rows on their mean in dB; read as the thesis did, the 0.5 Hz row
+  is at the resolver's floor, so the 5 Hz row fixes it, to a count; the base passive in its
+  servo's velocity loop (docs/IDENTIFICATION.md).
 yt.t72.m1base.95.5hz: >-
-  Fitted: |c12| = 0.0222 kg m², the (6.4) row that decouples joint 2 from the base, as the upper
-  arm's mass centre 158 mm along its axis (an 8 mm lateral error of the forearm's mass would read
-  the same); one value for both rows on their mean in dB; the base passive in its servo's velocity
-  loop (docs/IDENTIFICATION.md).
+  Fitted: |c12| = 0.0183 kg m², the (6.4) row that decouples joint 2 from the base, as the upper
+  arm's mass centre 130 mm along its axis (a 6.8 mm lateral error of the forearm's mass would read
+  the same); one value for both rows on their mean in dB; read as the thesis did, the 0.5 Hz row
+  is at the resolver's floor, so the 5 Hz row fixes it, to a count; the base passive in its
+  servo's velocity loop (docs/IDENTIFICATION.md).
 yt.torque.delay: >-
   Fitted with the bandwidth row (one coupled fit, docs/IDENTIFICATION.md): the servo's torque PI on
   the estimate without the demand fed forward, gain 0.140 (0.280 of the rule's 0.5) and integral
