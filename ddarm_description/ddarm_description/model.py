@@ -91,6 +91,8 @@ class ArmModel:
         self._yaw = params.base_yaw
         self._r0 = _R0[params.plane]
         self._tilt = _rot_roll(params.shoulder_axis_tilt_rad)
+        # the servos evaluate G and gravity every tick: an untilted arm skips the identity products
+        self._tilted = params.shoulder_axis_tilt_rad != 0.0
         self._pivot = np.array([0.0, 0.0, params.shoulder_height_m])
         self._transform = (np.array([[1.0, 0.0], [1.0, 1.0]]) if params.kind == "serial_2r"
                            else np.eye(2))
@@ -190,13 +192,17 @@ class ArmModel:
         theta = self._transform @ (q[1:] if self._yaw else q)
         return yaw, theta
 
+    def _shoulder(self, x):
+        """x (a vector or rotation in a planar link's frame) turned by the shoulder's tilt."""
+        return self._tilt @ x if self._tilted else x
+
     def _planar_point(self, terms, offset, theta, tilted=True):
         """Mechanism-frame point (before yaw); ``tilted`` for a point that moves with a planar link."""
         point = np.array(offset, dtype=theta.dtype)
         for index, length, phase in terms:
             angle = theta[index] + phase
             point = point + length * np.array([np.cos(angle), 0 * angle, np.sin(angle)])
-        return self._pivot + self._tilt @ (point - self._pivot) if tilted else point
+        return self._pivot + self._tilt @ (point - self._pivot) if tilted and self._tilted else point
 
     def _point_jacobian(self, terms, offset, q, tilted=True):
         """World position (3,) and its Jacobian (3, n) of a point given by planar terms."""
@@ -209,7 +215,9 @@ class ArmModel:
             jac[:, 0] = np.array([-local[1], local[0], 0 * local[0]]) @ rz.T
         for index, length, phase in terms:
             angle = theta[index] + phase
-            d = self._tilt @ (length * np.array([-np.sin(angle), 0 * angle, np.cos(angle)]))
+            d = length * np.array([-np.sin(angle), 0 * angle, np.cos(angle)])
+            if tilted:
+                d = self._shoulder(d)
             jac[:, first:] += np.outer(rz @ d, self._transform[index])
         return self._r0 @ rz @ local, self._r0 @ jac
 
@@ -218,7 +226,7 @@ class ArmModel:
         yaw, theta = self._split(q)
         rz = _rot_yaw(yaw)
         tilted = body.orientation is not None
-        rot = rz @ self._tilt @ _rot_pitch(theta[body.orientation]) if tilted else rz
+        rot = rz @ self._shoulder(_rot_pitch(theta[body.orientation])) if tilted else rz
         return self._r0 @ rot, self._r0 @ rz @ self._planar_point(body.terms, body.offset_m, theta, tilted)
 
     def tip_position(self, q) -> np.ndarray:
@@ -263,8 +271,8 @@ class ArmModel:
                 jw[:, 0] = self._r0 @ np.array([0.0, 0.0, 1.0])
             rot = rz
             if body.orientation is not None:
-                rot = rz @ self._tilt @ _rot_pitch(theta[body.orientation])
-                jw[:, first:] += np.outer(self._r0 @ rz @ self._tilt @ np.array([0.0, -1.0, 0.0]),
+                rot = rz @ self._shoulder(_rot_pitch(theta[body.orientation]))
+                jw[:, first:] += np.outer(self._r0 @ rz @ self._shoulder(np.array([0.0, -1.0, 0.0])),
                                           self._transform[body.orientation])
             out.append((jv, jw, self._r0 @ rot))
         return out
