@@ -398,16 +398,13 @@ class ArmModel:
             if target.shape != (3,):
                 raise ValueError(f"{self.name}: a tip target is a 3-vector (x, y, z), got {target.shape}")
             rho2 = target[0] ** 2 + target[1] ** 2
-            if rho2 < lateral ** 2:
-                raise UnreachableError(f"{self.name}: target {target} is inside the lateral offset "
-                                       f"({abs(lateral):.4f} m) of the arm plane")
-            # in the tilted plane: height above the pivot fixes w, and with it the lateral offset
+            # in the (tilted) plane: height above the pivot fixes w, and with it the lateral offset
             c, s = self._tilt[1, 1], self._tilt[2, 1]
             w = (target[2] - height - lateral * s) / c
             lateral_tilted = lateral * c - w * s
             if rho2 < lateral_tilted ** 2:
                 raise UnreachableError(f"{self.name}: target {target} is inside the lateral offset "
-                                       f"({abs(lateral_tilted):.4f} m) of the tilted arm plane")
+                                       f"({abs(lateral_tilted):.4f} m) of the arm plane")
             radial = math.sqrt(rho2 - lateral_tilted ** 2)
             planar_targets = []
             for u in (radial, -radial):
