@@ -123,7 +123,9 @@ def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_pa
     servo for joint 2 is waited for again and drives the joint on; the others never stopped."""
     sim_log = tmp_path / "sim.log"
     ticks = 12000
-    sim = start(sim_command(duration_s=ticks / 1000.0, lockstep_timeout_s=0.3), domain.env(), sim_log)
+    # 1 s, not 0.3: a CI run lost joints 1 and 3 too in a 303 ms stall of this shared machine, and
+    # the simulator, waiting for no one, ran to its end before the new servo could join
+    sim = start(sim_command(duration_s=ticks / 1000.0, lockstep_timeout_s=1.0), domain.env(), sim_log)
     others = start(responder_command(tmp_path / "others.npy", joints=("joint1", "joint3"), duration_ticks=ticks),
                    domain.env(), tmp_path / "others.log")
     dying = start(responder_command(tmp_path / "dying.npy", joints=("joint2",)), domain.env(), tmp_path / "dying.log")
