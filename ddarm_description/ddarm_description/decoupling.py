@@ -67,14 +67,13 @@ def decoupling_residuals(params: ArmParameters) -> DecouplingResiduals:
     d12 = up.mass_kg * up.lateral_m * up.com_normal_m + m4 * y4 * n4 + co.mass_kg * co.lateral_m * co.com_normal_m
     d13 = cr.mass_kg * cr.lateral_m * cr.com_normal_m + fa.mass_kg * fa.lateral_m * fa.com_normal_m
     s23 = co.mass_kg * l3 * co.com_normal_m + m4 * l3 * n4 - fa.mass_kg * l2 * fa.com_normal_m
-    for group, links in (("12", (up, cc, co)), ("13", (cr, fa))):
-        products = [link.inertia_products_kg_m2 for link in links if link is not None]
-        if group == "12":
-            c12 -= sum(ixy for ixy, _, _ in products)
-            d12 -= sum(iyz for _, _, iyz in products)
-        else:
-            c13 -= sum(ixy for ixy, _, _ in products)
-            d13 -= sum(iyz for _, _, iyz in products)
+    # a product of inertia about the link's own axes adds to the same residual as its mass moment
+    products_12 = [link.inertia_products_kg_m2 for link in (up, cc, co) if link is not None]
+    products_13 = [link.inertia_products_kg_m2 for link in (cr, fa)]
+    c12 -= sum(ixy for ixy, _, _ in products_12)
+    d12 -= sum(iyz for _, _, iyz in products_12)
+    c13 -= sum(ixy for ixy, _, _ in products_13)
+    d13 -= sum(iyz for _, _, iyz in products_13)
     ratio = None
     if cc is not None and g4 != 0.0 and co.lateral_m != 0.0:
         a2, a3 = -fa.lateral_m, co.lateral_m

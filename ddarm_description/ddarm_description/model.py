@@ -94,6 +94,7 @@ class ArmModel:
         # the servos evaluate G and gravity every tick: an untilted arm skips the identity products
         self._tilted = params.shoulder_axis_tilt_rad != 0.0
         self._pivot = np.array([0.0, 0.0, params.shoulder_height_m])
+        self._planar_axis = self._shoulder(np.array([0.0, -1.0, 0.0]))
         self._transform = (np.array([[1.0, 0.0], [1.0, 1.0]]) if params.kind == "serial_2r"
                            else np.eye(2))
         self.bodies, self._tip_terms, self._tip_offset = self._build_bodies()
@@ -272,7 +273,7 @@ class ArmModel:
             rot = rz
             if body.orientation is not None:
                 rot = rz @ self._shoulder(_rot_pitch(theta[body.orientation]))
-                jw[:, first:] += np.outer(self._r0 @ rz @ self._shoulder(np.array([0.0, -1.0, 0.0])),
+                jw[:, first:] += np.outer(self._r0 @ rz @ self._planar_axis,
                                           self._transform[body.orientation])
             out.append((jv, jw, self._r0 @ rot))
         return out

@@ -191,6 +191,11 @@ class SensorSpec:
     def resolver_counts_per_rev(self) -> int:
         return 1 << self.resolver_bits
 
+    @property
+    def resolver_count_rad(self) -> float:
+        """One resolver count (rad): the position quantum of every measured joint angle."""
+        return 2.0 * math.pi / self.resolver_counts_per_rev
+
 
 @dataclass(frozen=True)
 class DriveModel:

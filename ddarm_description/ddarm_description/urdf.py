@@ -169,10 +169,9 @@ def generate_urdf(arm: ArmModel, merge_fixed: bool = False) -> UrdfModel:
     # to its carrier's origin, in the carrier's axes (the body's own axes there too).
     origin = {"world_base": np.zeros(3), base_frame: np.zeros(3)}
     turn = {"world_base": np.eye(3), base_frame: np.eye(3)}
-    tilt = arm._tilt if p.plane == "vertical" else np.eye(3)
     for name, _, parent, xyz, _, _, _ in frames:
         origin[name] = origin[parent] + turn[parent] @ np.asarray(xyz, float)
-        turn[name] = tilt if parent == base_frame else turn[parent]
+        turn[name] = arm._tilt if parent == base_frame else turn[parent]
     q0 = np.zeros(arm.n)
     bodies = {body.name: body for body in arm.bodies}
 

@@ -23,7 +23,10 @@ LSB_V = 1.0 / SPEC.adc_counts_per_v
 
 def test_resolver_quantisation_and_wrap():
     """16-bit word: the quantised angle lies in (θ - LSB, θ] of the true one; the word wraps per rev."""
-    lsb = 2 * math.pi / SPEC.resolver_counts_per_rev
+    lsb = SPEC.resolver_count_rad
+    assert lsb == pytest.approx(2 * math.pi / 2 ** 16)
+    one_count = resolver_angle_rad(np.array([1, 0]), SPEC.resolver_bits)
+    assert one_count[0] - one_count[1] == pytest.approx(lsb, rel=1e-12)
     angles = np.linspace(-math.pi + 1e-9, math.pi - 1e-9, 100001)
     counts = resolver_counts(angles, SPEC.resolver_bits)
     assert counts.min() >= 0 and counts.max() < SPEC.resolver_counts_per_rev

@@ -438,7 +438,7 @@ def run_stiffness(ctx: Context, report: Report, arm, positions: str, force_n, lo
     if np.any(before & loaded) or t[loaded][0] < load_start_s:
         raise AnalysisInputError("the loaded window overlaps the unloaded one or starts before the load: "
                                  "shorten --window-s")
-    lsb = 2.0 * np.pi / arm.catalogue.sensors.resolver_counts_per_rev if positions == bagio.JOINT_STATES else None
+    lsb = arm.catalogue.sensors.resolver_count_rad if positions == bagio.JOINT_STATES else None
     result = tp.servo_stiffness(arm, q[before], q[loaded], force_n, lsb)
     report.metrics.update(_metrics(result), arm=arm.name, positions=positions,
                           windows_s={"unloaded": [load_start_s - window_s, load_start_s],
@@ -623,7 +623,7 @@ def _coupling_options(p):
           arm=True, arguments=_coupling_options)
 def _coupling(ctx, report, arm, args, sig):
     run_coupling(ctx, report, args.active, args.passive, Signal.parse(args.signal, args.active), args.frequency,
-                 args.skip_s, 2.0 * np.pi / arm.catalogue.sensors.resolver_counts_per_rev)
+                 args.skip_s, arm.catalogue.sensors.resolver_count_rad)
 
 
 def _ripple_options(p):

@@ -177,17 +177,13 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
     sets_dir = out_root / "sets"
     reference = load_arm(arm)
     experiments = {name: load_experiment(name) for name in EXPERIMENTS}
-    measured_base: dict[str, float] = {}
-    true_base: dict[str, float] = {}
+    unperturbed: dict[str, Any] = {}
     results = []
     for name, row in EXPERIMENTS.items():
         experiment = experiments[name]
         exp = replace(experiment, sim={**experiment.sim, "arm": arm})
-        done = run_experiment(exp, out_root, short=short, composed=composed)
-        measured_base[name] = done.rows[row]
-        if _is_db(row):
-            true_base[name] = _true_coupling_db(done)
-        log(f"perturb: {name} on {arm}: {row} = {measured_base[name]:.4g}")
+        unperturbed[name] = run_experiment(exp, out_root, short=short, composed=composed)
+        log(f"perturb: {name} on {arm}: {row} = {unperturbed[name].rows[row]:.4g}")
     for p in PERTURBATIONS:
         path = write_set(perturbed_set(base, p), sets_dir / f"{p.name}.yaml")
         servo_arm = load_arm(path)                               # what the servos design on
@@ -210,13 +206,14 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
                 amplitude = float(experiment.commander["amplitude"][0])
                 before = predicted_bandwidth_hz(reference, reference, q, amplitude)
                 after = predicted_bandwidth_hz(servo_arm, plant_arm, q, amplitude)
+            base_row = unperturbed[name].rows[row]
             entry = {"perturbation": p.name, "description": p.description, "experiment": name, "row": row,
-                     "unperturbed": measured_base[name], "perturbed": result.rows[row],
-                     "measured_ratio": _ratio(row, result.rows[row], measured_base[name]),
+                     "unperturbed": base_row, "perturbed": result.rows[row],
+                     "measured_ratio": _ratio(row, result.rows[row], base_row),
                      "predicted_unperturbed": before, "predicted_perturbed": after,
                      "predicted_ratio": after / before, "run": str(result.run_dir)}
             if _is_db(row):
-                entry["true_ratio"] = _ratio(row, _true_coupling_db(result), true_base[name])
+                entry["true_ratio"] = _ratio(row, _true_coupling_db(result), _true_coupling_db(unperturbed[name]))
             results.append(entry)
             log(f"perturb: {p.name}, {row}: measured × {entry['measured_ratio']:.3f}, "
                 f"design model × {entry['predicted_ratio']:.3f}")
