@@ -144,6 +144,7 @@ class JointServo:
         pva = pva_gains(self.tau_s, params.pva_pole_ratio * fitted.pva_pole_ratio_factor)
         self.torque_loop_gain = params.torque_loop_gain * fitted.torque_loop_gain_factor
         self.torque_feedforward = fitted.torque_feedforward
+        self.pv_velocity_feedforward = fitted.pv_velocity_feedforward
         self.torque_integral_time_s = torque_integral_time_s(self.tau_s) * fitted.torque_integral_time_factor
         self.gains = {
             Mode.POSITION: NormalisedGains(pv.kp_per_s2 * params.kp_scale, pv.kv_per_s * params.kv_scale, 0.0),
@@ -415,9 +416,11 @@ class JointServo:
         the braking curve instead, (K_p/K_v) e_lin + v_b(|e| − e_lin) with
         v_b(d) = a_b (√(t_r² + 2d/a_b) − t_r): the speed from which the joint stops within d at
         the braking acceleration a_b after a current reversal dead time t_r (stopping distance
-        v t_r + v²/(2 a_b)). Inside e_lin this is exactly K_p e + K_v (ṙ − ω)."""
+        v t_r + v²/(2 a_b)). Inside e_lin this is exactly K_p e + K_v (ṙ − ω); a PV law without the
+        velocity fed forward (``ServoDesign.pv_velocity_feedforward``) takes ṙ = 0."""
         kp, kv, ka = self.torque_gains_nm(law)
-        rate_torque = kv * (ref.velocity_rad_s - velocity)
+        fed_velocity = ref.velocity_rad_s if law is not Mode.POSITION or self.pv_velocity_feedforward else 0.0
+        rate_torque = kv * (fed_velocity - velocity)
         if law is Mode.POSITION_ACCEL:
             rate_torque += ka * (ref.acceleration_rad_s2 - alpha)
         inner_a = (rate_torque + ref.feedforward_nm) * self.loop.amps_per_nm

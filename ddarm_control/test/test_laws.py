@@ -318,6 +318,31 @@ def test_pv_speed_factor_slows_the_pv_loop_as_the_design_model_says(tmp_path):
         ServoParameters(arm=str(arm), joint="joint3"), load_arm(arm)).torque_gains_nm(Mode.POSITION)
 
 
+def test_a_pv_law_without_velocity_feedforward_feeds_back_position_and_velocity_only(tmp_path):
+    """``pv_velocity_feedforward: false`` (the thesis's "position and velocity are fed back"): the PV
+    law's answer does not depend on the reference's velocity, where the rule's moves by K_v ṙ (to
+    1e-9: the same arithmetic; rates small enough that the rule's answer stays inside the current
+    clamp); the PVA law keeps its feedforward."""
+    arm = load_arm(_fitted_arm(tmp_path, pv_velocity_feedforward=False))
+    answers = {}
+    for name, a in (("rule", ARM), ("feedback", arm)):
+        for mode in (Mode.POSITION, Mode.POSITION_ACCEL):
+            for rdot in (0.0, 0.01):
+                s = JointServo(ServoParameters(arm=str(a.params.source), joint="joint2", mode=mode.value,
+                                               bumpless_time_s=0.0), a)
+                out = s.step(0.0, 1.5, 0.005, 0.0, 0.0, 1.5, rdot, 0.0)
+                answers[name, mode, rdot] = out.current_command_a / s.loop.amps_per_nm
+                kv = s.torque_gains_nm(mode)[1]
+            answers[name, mode, "kv"] = kv
+    for mode in (Mode.POSITION, Mode.POSITION_ACCEL):
+        rule_shift = answers["rule", mode, 0.01] - answers["rule", mode, 0.0]
+        assert rule_shift == pytest.approx(0.01 * answers["rule", mode, "kv"], rel=1e-9)
+    assert answers["feedback", Mode.POSITION, 0.01] == answers["feedback", Mode.POSITION, 0.0]
+    assert answers["feedback", Mode.POSITION, 0.0] == pytest.approx(answers["rule", Mode.POSITION, 0.0], rel=1e-12)
+    assert answers["feedback", Mode.POSITION_ACCEL, 0.01] - answers["feedback", Mode.POSITION_ACCEL, 0.0] == (
+        pytest.approx(0.01 * answers["feedback", Mode.POSITION_ACCEL, "kv"], rel=1e-9))
+
+
 def test_pva_and_torque_factors_multiply_the_servos_own_parameters(tmp_path):
     arm = load_arm(_fitted_arm(tmp_path, pva_pole_ratio_factor=1.5, torque_loop_gain_factor=0.2))
     fitted = JointServo(ServoParameters(arm=str(arm.params.source), joint="joint2", pva_pole_ratio=0.8), arm)

@@ -58,11 +58,11 @@ links:
     com_normal_m: 0.022322
 servo_design:
   joint1: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
-    torque_integral_time_factor: 0.349824}
+    torque_integral_time_factor: 0.349824, pv_velocity_feedforward: false}
   joint2: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
-    torque_integral_time_factor: 0.349824}
+    torque_integral_time_factor: 0.349824, pv_velocity_feedforward: false}
   joint3: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
-    torque_integral_time_factor: 0.349824}
+    torque_integral_time_factor: 0.349824, pv_velocity_feedforward: false}
 catalogue_overrides:
   motors:
     bl25:
@@ -72,15 +72,19 @@ catalogue_overrides:
   sensors: {isolation_gain_v_per_v: 113.69763}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-22T06:17:49Z'
+  fitted_at: '2026-12-22T09:00:12Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   tolerance_db: 0.5
   roles: ddarm_tools/config/thesis_roles.yaml
   unknowns:
     pv_speed:
-      sets: 'servo_design.<every joint>.pv_speed_factor: the PV cascade rule on the lag τ/factor, ζ = 0.5 kept (the
-        thesis: ''fairly slow and poor in damping''); one factor for every joint, measured on joint 2'
+      sets: 'servo_design.<every joint>.pv_speed_factor with pv_velocity_feedforward false: the PV cascade rule
+        on the lag τ/factor, ζ = 0.5 kept (the thesis: ''fairly slow and poor in damping''), position and velocity
+        fed back (''position and velocity are fed back'', §7.3.2); one factor for every joint, measured on joint
+        2'
+      velocity_feedforward_note: 'pv_velocity_feedforward false set on 2026-12-22 without a refit: the step''s reference
+        has no velocity, so the fitted row does not depend on it (reproduction of that day)'
       row: yt.step.delay.pv
       experiment: step_pv
       thesis: 82.0
@@ -198,14 +202,19 @@ provenance:
       row: yt.t72.m1base.95.0p5hz
       experiment: coupling_m1base_95_0p5hz
       thesis: -59.0
-      measured: -60.976602
+      measured: -60.732578
       value: 0.13
-      residual_pct: -4.475
-      converged: true
+      residual_pct: -8.54
+      converged: false
       runs:
-      - {value: 0.13, measured: -54.397652}
-      residual_db: -0.398
+      - {value: 0.13, measured: -54.77538}
+      - {value: 0.142139, measured: -53.016463}
+      - {value: 0.135218, measured: -53.016463}
+      - {value: 0.128634, measured: -54.77538}
+      - {value: 0.131496, measured: -54.77538}
+      - {value: 0.134421, measured: -53.016463}
+      residual_db: -0.775
       fitted_on: geometric mean of the rows as amplitude ratios
       rows:
-        yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -60.976602}
-        yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -47.818702}
+        yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -60.732578}
+        yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -48.818182}

@@ -100,8 +100,14 @@ class ServoDesign:
     torque_feedforward: bool = True
     """Torque law: the demand is fed forward (the rule: the step is the current loop's) or not (the
     loop acts through its PI alone, the shape the thesis's §7.5.2 figures admit)."""
+    pv_velocity_feedforward: bool = True
+    """PV law: the reference's velocity enters the velocity term, K_p e + K_v (ṙ − ω) (the rule), or
+    not, K_p e − K_v ω: position and velocity fed back to a position reference, as §7.3.2 says and
+    App. C's references (positions only) are."""
 
 
+BOOLEAN_SERVO_DESIGN_FIELDS = frozenset({"torque_feedforward", "pv_velocity_feedforward"})
+"""The choices among ServoDesign's fields; every other field is a factor."""
 SERVO_DESIGN_LIMITS = (0.01, 100.0)
 """Range accepted for each factor of ServoDesign: a factor outside it is a failed fit, not an arm."""
 MAX_SHOULDER_AXIS_TILT_DEG = 10.0
@@ -310,7 +316,7 @@ def _servo_design(root: Fields, joint_names: tuple[str, ...]) -> dict[str, Servo
         f.unknown_keys(names)
         values: dict[str, Any] = {}
         for n in sorted(names & set(f.data)):
-            if n == "torque_feedforward":
+            if n in BOOLEAN_SERVO_DESIGN_FIELDS:
                 if not isinstance(f.raw(n), bool):
                     raise f.error(n, f"must be true or false, got {f.raw(n)!r}")
                 values[n] = f.raw(n)

@@ -216,6 +216,8 @@ def test_servo_design_factors_load_and_default_to_the_rule(tmp_path, mit_data):
     ({"joint2": {"torque_loop_gain_factor": "low"}}, "servo_design.joint2.torque_loop_gain_factor",
      "must be a number"),
     ({"joint2": {"torque_feedforward": "no"}}, "servo_design.joint2.torque_feedforward", "must be true or false"),
+    ({"joint2": {"pv_velocity_feedforward": 0}}, "servo_design.joint2.pv_velocity_feedforward",
+     "must be true or false"),
 ])
 def test_a_bad_servo_design_factor_is_refused_at_load(tmp_path, mit_data, design, field, match):
     mit_data["servo_design"] = design

@@ -22,12 +22,14 @@ yt.tip.accel: >-
   2026-12-18 this row was the peak tangential acceleration, 98.8 m/s^2, the servo's transient when
   the trapezoid switches to braking, which fig. 7-6 does not measure.
 yt.bw.base: >-
-  Validation of the PV fit at about 90 degrees span (a 0.785 rad chirp): the base is torque-limited.
-  A sine at the measured -3 dB point, 2.70 Hz, needs 572 Nm at a peak speed of 9.4 rad/s (h11 = 3.59
-  kg m^2 here), under the bl35's 603 Nm at rest and above its 411 Nm at 10 rad/s
-  (docs/DRIVE_MODEL.md): the drive saturates over part of each cycle; the thesis's 3.17 Hz would need
-  792 Nm. The fitted PV loop alone (linear,
-  design model) has its -3 dB point at 3.06 Hz.
+  Validation of the PV fit at about 90 degrees span (a 0.785 rad chirp), the law feeding back
+  position and velocity only (docs/IDENTIFICATION.md). The fitted loop alone (linear, design model)
+  has its -3 dB point at 3.06 Hz, and a 0.05 rad chirp read 2.88 Hz. At 90 degrees span the base
+  is torque-limited: a sine at the measured -3 dB point, 2.965 Hz, would need 692 Nm at a peak speed
+  of 10.3 rad/s (h11 = 3.59 kg m^2 here), above the bl35's 603 Nm at rest and its 411 Nm at 10 rad/s
+  (docs/DRIVE_MODEL.md): the drive saturates over part of each cycle, and the -3 dB reading of such
+  a response is not a sine's. The thesis's 3.17 Hz would need 791 Nm as a sine. With the
+  reference's velocity fed forward (the rule's law, until 2026-12-22) this row read 2.695 Hz.
 yt.cal.cw: >-
   Fitted: the estimator's ADC path gain (shunt x isolation amplifier) at 1.137 V/A, 3.79 times the
   catalogue's chosen 0.3 V/A (docs/IDENTIFICATION.md; docs/TORQUE_ESTIMATOR.md had estimated about
@@ -66,11 +68,11 @@ yt.t72.m2m1.95.5hz: >-
   velocity loop with the gravity feed-forward, the reading of 'not servoing' that gives the
   thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
 yt.t72.m2m1.110.0p5hz: >-
-  Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 0.5 dB of 95°,
+  Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 1 dB of 95°,
   where the thesis's rows are 9 dB lower and lower than at 130° and 140°; that dip is not in the
   coupling law of any one mass offset fitted at 95° (docs/IDENTIFICATION.md).
 yt.t72.m2m1.110.5hz: >-
-  Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 0.5 dB of 95°,
+  Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 1 dB of 95°,
   where the thesis's rows are 9 dB lower and lower than at 130° and 140°; that dip is not in the
   coupling law of any one mass offset fitted at 95° (docs/IDENTIFICATION.md).
 yt.t72.m2m1.130.0p5hz: >-
@@ -91,7 +93,7 @@ yt.t72.m2base.95.0p5hz: >-
   too; the true coupling is −71 dB. The thesis's 0.5 Hz base rows (−57, −59, −59 dB) lie within
   2.6 dB of such a floor (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.95.5hz: >-
-  Not met: the base moves a few resolver counts (the true coupling −61 dB). At α3 = −5° the thesis's
+  Not met: the base moves a few resolver counts (the true coupling −62 dB). At α3 = −5° the thesis's
   value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0042. A tilted
   shoulder axis gives it at 2.9° but couples motor 1 to the base 2.6 times as strongly (the motor 1
   → base rows then 12-18 dB above the thesis's, measured); a principal direction off the forearm's
@@ -103,7 +105,7 @@ yt.t72.m2base.110.0p5hz: >-
   too; the true coupling is −71 dB. The thesis's 0.5 Hz base rows (−57, −59, −59 dB) lie within
   2.6 dB of such a floor (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.110.5hz: >-
-  Not met: the base moves a few resolver counts (the true coupling −61 dB). At α3 = −5° the thesis's
+  Not met: the base moves a few resolver counts (the true coupling −62 dB). At α3 = −5° the thesis's
   value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0042. A tilted
   shoulder axis gives it at 2.9° but couples motor 1 to the base 2.6 times as strongly (the motor 1
   → base rows then 12-18 dB above the thesis's, measured); a principal direction off the forearm's
@@ -113,14 +115,18 @@ yt.t72.m1base.95.0p5hz: >-
   Fitted: |c12| = 0.0183 kg m², the (6.4) row that decouples joint 2 from the base, as the upper
   arm's mass centre 130 mm along its axis (a 6.8 mm lateral error of the forearm's mass would read
   the same); one value for both rows on their mean in dB; read as the thesis did, the 0.5 Hz row
-  is at the resolver's floor, so the 5 Hz row fixes it, to a count; the base passive in its
-  servo's velocity loop (docs/IDENTIFICATION.md).
+  is at the resolver's floor, so the 5 Hz row fixes it, to a count (since the PV law stopped feeding
+  the reference velocity forward, no value puts the mean within the fit's 0.5 dB: the 5 Hz row
+  steps between −48.8 and −45.3 dB; 130 mm kept at −0.78 dB); the base passive in its servo's
+  velocity loop (docs/IDENTIFICATION.md).
 yt.t72.m1base.95.5hz: >-
   Fitted: |c12| = 0.0183 kg m², the (6.4) row that decouples joint 2 from the base, as the upper
   arm's mass centre 130 mm along its axis (a 6.8 mm lateral error of the forearm's mass would read
   the same); one value for both rows on their mean in dB; read as the thesis did, the 0.5 Hz row
-  is at the resolver's floor, so the 5 Hz row fixes it, to a count; the base passive in its
-  servo's velocity loop (docs/IDENTIFICATION.md).
+  is at the resolver's floor, so the 5 Hz row fixes it, to a count (since the PV law stopped feeding
+  the reference velocity forward, no value puts the mean within the fit's 0.5 dB: the 5 Hz row
+  steps between −48.8 and −45.3 dB; 130 mm kept at −0.78 dB); the base passive in its servo's
+  velocity loop (docs/IDENTIFICATION.md).
 yt.torque.delay: >-
   Fitted with the bandwidth row (one coupled fit, docs/IDENTIFICATION.md): the servo's torque PI on
   the estimate without the demand fed forward, gain 0.140 (0.280 of the rule's 0.5) and integral
@@ -147,10 +153,12 @@ yt.ol.fast: >-
   Inferred from the loaded fit as for the slow pole; the fast pole barely moves with the load
   (the thesis says the same), here 74.5 Hz loaded against 71.4 Hz inferred.
 yt.bw.other: >-
-  Validation of the PV fit, torque-limited at about 90 degrees span: joint 2 (h22 = 2.01 kg m^2) at
-  3.1 Hz would need 424 Nm, twice what its bl25 drive gives (209 Nm at rest, 174 Nm at 10 rad/s); at
-  the measured 2.10 Hz it needs 194 Nm. Joint 3 (h33 = 0.76 kg m^2) reads 3.83 Hz, above the fitted
-  PV loop's linear 3.06 Hz and at a torque (245 Nm at 13.4 rad/s) its drive does not give as a sine:
-  the -3 dB reading of a saturated chirp response is not the linear loop's, and we have not found
-  why joint 3's reads high. With our inertias one bandwidth for 'the other motors' at this span
-  cannot hold for both.
+  Validation of the PV fit (position and velocity fed back), torque-limited at about 90 degrees
+  span: joint 2 (h22 = 2.09 kg m^2) at 3.1 Hz would need 439 Nm as a sine, twice what its bl25
+  drive gives (209 Nm at rest, 174 Nm at 10 rad/s); at the measured 2.10 Hz it needs 202 Nm. Joint
+  3 (h33 = 0.76 kg m^2) reads 3.48 Hz, above the fitted loop's linear 3.06 Hz, where a sine would
+  need 203 Nm at 12.1 rad/s, more than its drive gives at that speed: the -3 dB reading of a
+  saturated chirp response is not the linear loop's, and we have not found why joint 3's reads
+  high. With our inertias (chosen, docs/ARM_MODEL.md: the thesis gives none) one bandwidth for 'the
+  other motors' at this span cannot hold for both. With the reference's velocity fed forward (until
+  2026-12-22) they read 2.076 and 3.816 Hz.

@@ -76,7 +76,7 @@ def test_every_unknown_writes_a_set_that_loads_and_changes_what_it_says(tmp_path
     for joint in arm.joint_names:
         d = arm.params.servo_design_of(joint)
         assert d.pv_speed_factor == 0.5 and d.pva_pole_ratio_factor == 0.5 and d.torque_loop_gain_factor == 0.5
-        assert d.torque_integral_time_factor == 0.5 and not d.torque_feedforward
+        assert d.torque_integral_time_factor == 0.5 and not d.torque_feedforward and not d.pv_velocity_feedforward
     assert arm.catalogue.sensors.isolation_gain_v_per_v == 0.5 * ideal.catalogue.sensors.isolation_gain_v_per_v
     for h, h0 in zip(arm.catalogue.motor("bl25").torque_ripple, ideal.catalogue.motor("bl25").torque_ripple):
         assert h.amplitude == pytest.approx(0.5 * h0.amplitude) and h.phase_rad == h0.phase_rad

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
+from ddarm_control.params import Mode
 from ddarm_description import load_arm
 from ddarm_description.paths import config_dir
 from ddarm_tools.experiments import perturbations as P
@@ -59,6 +60,28 @@ def test_the_torque_limited_bandwidth_falls_as_one_over_the_root_of_the_inertia(
     assert after == pytest.approx(before * math.sqrt(j0 / j1), rel=1e-9)
     # a small amplitude is not torque-limited: the linear point, above the 90° one
     assert P.predicted_bandwidth_hz(ref, ref, Q_BANDWIDTH, 0.01) > 1.2 * before
+
+
+def test_a_fed_forward_reference_velocity_raises_the_linear_bandwidth(tmp_path):
+    """The linear PV point with the zero K_v s (the rule's law) against position and velocity fed back
+    (the identified set's): at ζ = 0.5 without the lag, ω_-3dB/ω_n = 1.82 against 1.27 (ratio 1.43);
+    the lag lowers both. Checked: the fed-forward point is at least 1.3 times the other, and the
+    identified set's small-amplitude point is the plain second-order-with-lag's (the root finder's 1e-9)."""
+    data = yaml.safe_load((config_dir() / f"{ARM}.yaml").read_text())
+    for design in data["servo_design"].values():
+        design["pv_velocity_feedforward"] = True
+    (tmp_path / "fed.yaml").write_text(yaml.safe_dump(data))
+    fed, identified = load_arm(tmp_path / "fed.yaml"), load_arm(ARM)
+    f_fed = P.predicted_bandwidth_hz(fed, fed, Q_BANDWIDTH, 0.001)
+    f_feedback = P.predicted_bandwidth_hz(identified, identified, Q_BANDWIDTH, 0.001)
+    assert f_fed > 1.3 * f_feedback
+    servo = P._servo(identified, "joint1")
+    servo.set_configuration(Q_BANDWIDTH)
+    kp, kv, _ = servo.torque_gains_nm(Mode.POSITION)
+    j, tau = identified.inertia_matrix(Q_BANDWIDTH)[0, 0], servo.tau_s
+    w = 2.0 * math.pi * f_feedback
+    assert abs(kp / j / tau / ((1j * w) ** 3 + (1j * w) ** 2 / tau + kv / j / tau * 1j * w + kp / j / tau)) == (
+        pytest.approx(1.0 / math.sqrt(2.0), rel=1e-9))
 
 
 def test_perturb_refuses_an_unknown_set(capsys):

@@ -219,8 +219,8 @@ def run_frequency(ctx: Context, report: Report, u_signal: Signal, y_signal: Sign
                           band_hz=[float(frf.frequency_hz[0]), float(frf.frequency_hz[-1])])
     report.text(f"Closed-loop response of `{y_signal}` to `{u_signal}` for `{ctx.joint}` (H1 estimate, "
                 f"{frf.frequency_hz.size} excited bins, {frf.frequency_hz[0]:.3g}-{frf.frequency_hz[-1]:.4g} Hz). "
-                "Bandwidth = first frequency where |H| falls 3 dB below its low-frequency value "
-                "(mean of the three lowest excited bins).")
+                "Bandwidth = first frequency where |H| falls 3 dB below its low-frequency value (the median "
+                "|H| of the excited bins up to ten times the lowest) and stays below it for a third of an octave.")
     report.table(["metric", "value"], [["low-frequency gain", f"{bw.low_frequency_gain_db:.2f} dB"],
                                        ["-3 dB bandwidth", f"{bw.bandwidth_hz:.3f} Hz"],
                                        ["phase at the bandwidth", f"{bw.phase_at_bandwidth_deg:.1f}°"]])

@@ -212,6 +212,12 @@ def _servo_factor(joints: tuple[str, ...], name: str) -> Apply:
     return apply
 
 
+def _pv_speed(data: dict[str, Any], value: float) -> None:
+    _servo_factor(JOINTS, "pv_speed_factor")(data, value)
+    for joint in JOINTS:
+        _set(data, ("servo_design", joint, "pv_velocity_feedforward"), False)
+
+
 def _torque_loop(data: dict[str, Any], value: float) -> None:
     _servo_factor(JOINTS, "torque_loop_gain_factor")(data, value)
     for joint in JOINTS:
@@ -247,9 +253,11 @@ def _link_field(role: str, key: str) -> Apply:
 
 UNKNOWNS: tuple[Fit, ...] = (
     Unknown("pv_speed", "yt.step.delay.pv", "step_pv", -1.0, (0.05, 2.0),
-            _servo_factor(JOINTS, "pv_speed_factor"),
-            "servo_design.<every joint>.pv_speed_factor: the PV cascade rule on the lag τ/factor, ζ = 0.5 kept "
-            "(the thesis: 'fairly slow and poor in damping'); one factor for every joint, measured on joint 2"),
+            _pv_speed,
+            "servo_design.<every joint>.pv_speed_factor with pv_velocity_feedforward false: the PV cascade rule "
+            "on the lag τ/factor, ζ = 0.5 kept (the thesis: 'fairly slow and poor in damping'), position and "
+            "velocity fed back ('position and velocity are fed back', §7.3.2); one factor for every joint, "
+            "measured on joint 2"),
     Unknown("pva_base", "yt.stiffness.base", "stiffness_base", 3.0, (0.34, 3.0),
             _servo_factor(("joint1",), "pva_pole_ratio_factor"),
             "servo_design.joint1.pva_pole_ratio_factor: the base's PVA triple pole (K_p ∝ its cube)"),

@@ -14,7 +14,8 @@ is printed beside the design model's:
   model predicts no change; swapped motors change J and the current lag τ in K_p = x³ J / τ²,
   and when the load's torque F r exceeds what the drive gives the hold gives way: stiffness 0.
 - bandwidth at about 90° span: the design model's -3 dB point is the lower of the linear loop's
-  (the PV law's gains on the true inertia, ``closed_loop_polynomial``) and the torque-limited one,
+  (the PV law's gains on the true inertia, ``closed_loop_polynomial``, with the zero K_v s when the
+  law feeds the reference's velocity forward) and the torque-limited one,
   where a sine of amplitude A at ω needs J A ω² = τ_max (τ_max: the drive's torque at the current
   clamp at rest, k_t g I_inst).
 - coupling (the 95° motor 2 -> motor 1 rows, joint 2 passive in its velocity loop; compared also
@@ -101,7 +102,9 @@ def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: f
     j = float(plant_arm.inertia_matrix(q)[0, 0])
     # the servo's gains (for the inertia it knows) on the true inertia j
     poly = closed_loop_polynomial(NormalisedGains(kp / j, kv / j, 0.0), servo.tau_s)
-    gain = lambda w: abs(poly[3] / np.polyval(poly, 1j * w))  # noqa: E731
+    # a fed-forward reference velocity adds the zero K_v s to the position reference's path
+    numerator = poly[2:] if servo.pv_velocity_feedforward else poly[3:]
+    gain = lambda w: abs(np.polyval(numerator, 1j * w) / np.polyval(poly, 1j * w))  # noqa: E731
     linear = scipy.optimize.brentq(lambda w: gain(w) - 1.0 / math.sqrt(2.0), 1e-3, 1e5) / (2.0 * math.pi)
     limited = math.sqrt(_torque_max_nm(servo) / (j * amplitude_rad)) / (2.0 * math.pi)
     return min(linear, limited)
