@@ -157,8 +157,9 @@ yt.bw.other: >-
   span: joint 2 (h22 = 2.09 kg m^2) at 3.1 Hz would need 439 Nm as a sine, twice what its bl25
   drive gives (209 Nm at rest, 174 Nm at 10 rad/s); at the measured 2.10 Hz it needs 202 Nm. Joint
   3 (h33 = 0.76 kg m^2) reads 3.48 Hz, above the fitted loop's linear 3.06 Hz, where a sine would
-  need 203 Nm at 12.1 rad/s, more than its drive gives at that speed: the -3 dB reading of a
-  saturated chirp response is not the linear loop's, and we have not found why joint 3's reads
-  high. With our inertias (chosen, docs/ARM_MODEL.md: the thesis gives none) one bandwidth for 'the
+  need 203 Nm at 12.1 rad/s, more than its drive gives at that speed (the -3 dB reading of a
+  saturated response is not a sine's): the chirp's error passes the PV law's e_lin (0.80 rad)
+  before the drive saturates, and beyond it the law's braking curve drives the joint to its torque limit
+  (2.91 Hz with the braking curve patched out; docs/IDENTIFICATION.md). With our inertias (chosen, docs/ARM_MODEL.md: the thesis gives none) one bandwidth for 'the
   other motors' at this span cannot hold for both. With the reference's velocity fed forward (until
   2026-12-22) they read 2.076 and 3.816 Hz.

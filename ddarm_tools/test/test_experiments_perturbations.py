@@ -58,8 +58,50 @@ def test_the_torque_limited_bandwidth_falls_as_one_over_the_root_of_the_inertia(
     after = P.predicted_bandwidth_hz(servo_arm, plant_arm, Q_BANDWIDTH, 0.785)
     j0, j1 = (a.inertia_matrix(Q_BANDWIDTH)[0, 0] for a in (ref, plant_arm))
     assert after == pytest.approx(before * math.sqrt(j0 / j1), rel=1e-9)
-    # a small amplitude is not torque-limited: the linear point, above the 90° one
-    assert P.predicted_bandwidth_hz(ref, ref, Q_BANDWIDTH, 0.01) > 1.2 * before
+    # a small amplitude is not torque-limited: the linear point (3.06 Hz), 9.6 % above the 90° one
+    assert P.predicted_bandwidth_hz(ref, ref, Q_BANDWIDTH, 0.01) > 1.05 * before
+
+
+Q_JOINT3_BANDWIDTH = np.radians([0.0, 80.0, -10.0])
+
+
+def _swing_torque_nm(arm, q, joint, amplitude_rad, frequency_hz):
+    """J (A/√2) ω²: the torque a sine needs where the output swings A/√2, at the -3 dB point."""
+    index = arm.joint_names.index(joint)
+    return arm.inertia_matrix(q)[index, index] * amplitude_rad / math.sqrt(2.0) * (2.0 * math.pi * frequency_hz) ** 2
+
+
+def test_the_torque_limited_point_is_where_the_output_swing_needs_the_drives_torque():
+    """At the -3 dB point the output swings A/√2, not A: the base's torque-limited point at 90° span
+    is where J (A/√2) ω² equals the drive's torque at its clamp (a closed form: 1e-12)."""
+    ref = load_arm(ARM)
+    f = P.predicted_bandwidth_hz(ref, ref, Q_BANDWIDTH, 0.785)
+    servo = P._servo(ref, "joint1")
+    servo.set_configuration(Q_BANDWIDTH)
+    assert _swing_torque_nm(ref, Q_BANDWIDTH, "joint1", 0.785, f) == pytest.approx(P._torque_max_nm(servo), rel=1e-12)
+
+
+def test_past_the_linear_error_the_braking_curve_takes_joint_3_to_its_torque_limit():
+    """Joint 3 (h33 = 0.77 kg m²) has torque to spare at its linear -3 dB point, but a 90° chirp's
+    error there exceeds e_lin = τ_max / K_p, where the PV law's braking curve takes over (measured:
+    3.48 Hz, and 2.91 Hz with the braking curve patched out): the model predicts the torque-limited
+    point, above the linear one; a 0.05 rad chirp stays on the linear point, the same as the base's
+    (the gains are normalised by the inertia), to the root finder's 1e-9."""
+    ref = load_arm(ARM)
+    linear = P.predicted_bandwidth_hz(ref, ref, Q_JOINT3_BANDWIDTH, 0.05, "joint3")
+    large = P.predicted_bandwidth_hz(ref, ref, Q_JOINT3_BANDWIDTH, 0.785, "joint3")
+    assert linear == pytest.approx(P.predicted_bandwidth_hz(ref, ref, Q_BANDWIDTH, 0.05), rel=1e-9)
+    assert large > 1.1 * linear
+    servo = P._servo(ref, "joint3")
+    servo.set_configuration(Q_JOINT3_BANDWIDTH)
+    assert _swing_torque_nm(ref, Q_JOINT3_BANDWIDTH, "joint3", 0.785, large) == pytest.approx(
+        P._torque_max_nm(servo), rel=1e-12)
+
+
+def test_a_bandwidth_prediction_for_an_unknown_joint_names_the_joints():
+    ref = load_arm(ARM)
+    with pytest.raises(ValueError, match="joint must be one of joint1, joint2, joint3; got 'joint4'"):
+        P.predicted_bandwidth_hz(ref, ref, Q_BANDWIDTH, 0.785, "joint4")
 
 
 def test_a_fed_forward_reference_velocity_raises_the_linear_bandwidth(tmp_path):

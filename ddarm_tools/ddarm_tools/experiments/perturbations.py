@@ -13,11 +13,15 @@ is printed beside the design model's:
   knows (``JointServo.torque_gains_nm``): a payload the servo does not know leaves K_p, so the
   model predicts no change; swapped motors change J and the current lag τ in K_p = x³ J / τ²,
   and when the load's torque F r exceeds what the drive gives the hold gives way: stiffness 0.
-- bandwidth at about 90° span: the design model's -3 dB point is the lower of the linear loop's
-  (the PV law's gains on the true inertia, ``closed_loop_polynomial``, with the zero K_v s when the
-  law feeds the reference's velocity forward) and the torque-limited one,
-  where a sine of amplitude A at ω needs J A ω² = τ_max (τ_max: the drive's torque at the current
-  clamp at rest, k_t g I_inst).
+- bandwidth at about 90° span: the design model's -3 dB point is the linear loop's (the PV law's
+  gains on the true inertia, ``closed_loop_polynomial``, with the zero K_v s when the law feeds the
+  reference's velocity forward) or the torque-limited one, where the output's swing A/√2 at ω
+  needs J (A/√2) ω² = τ_max (τ_max: the drive's torque at the current clamp at rest, k_t g I_inst).
+  The torque-limited point is taken when it is the lower, and also when it is the higher if the
+  linear point's error |1 − H| A exceeds the law's e_lin = τ_max / K_p: beyond it the braking
+  curve's slope, 1/t_r, is several times K_p/K_v, and the law drives the joint to its torque limit
+  (joint 3 of the identified arm at 90° span: 3.48 Hz measured, 2.91 Hz with the braking curve
+  patched out, linear point 3.06 Hz).
 - coupling (the 95° motor 2 -> motor 1 rows, joint 2 passive in its velocity loop; compared also
   as the true coupling's ratio, the run's ``coupling_truth``, which is what the model predicts,
   where the row's resolver counts add noise to a small swing): the passive
@@ -89,25 +93,29 @@ def predicted_stiffness_n_per_mm(servo_arm, q: np.ndarray, reach_m: float, force
     return servo.torque_gains_nm(Mode.POSITION_ACCEL)[0] / reach_m ** 2 / 1000.0
 
 
-def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: float) -> float:
-    """The lower of the PV loop's linear -3 dB point on the plant's true inertia and the torque-limited
-    frequency sqrt(τ_max / (J A)) (module docstring)."""
+def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: float,
+                           joint: str = "joint1") -> float:
+    """The PV law's -3 dB point (Hz) for a chirp of ``amplitude_rad`` on ``joint``: the linear loop's
+    on the plant's true inertia, or the torque-limited sqrt(√2 τ_max / (J A)) (module docstring)."""
     import scipy.optimize
 
     from ddarm_control.design import NormalisedGains, closed_loop_polynomial
     from ddarm_control.params import Mode
-    servo = _servo(servo_arm, "joint1")
+    servo = _servo(servo_arm, joint)
     servo.set_configuration(q)
     kp, kv, _ = servo.torque_gains_nm(Mode.POSITION)
-    j = float(plant_arm.inertia_matrix(q)[0, 0])
+    index = servo_arm.joint_names.index(joint)
+    j = float(plant_arm.inertia_matrix(q)[index, index])
     # the servo's gains (for the inertia it knows) on the true inertia j
     poly = closed_loop_polynomial(NormalisedGains(kp / j, kv / j, 0.0), servo.tau_s)
     # a fed-forward reference velocity adds the zero K_v s to the position reference's path
     numerator = poly[2:] if servo.pv_velocity_feedforward else poly[3:]
-    gain = lambda w: abs(np.polyval(numerator, 1j * w) / np.polyval(poly, 1j * w))  # noqa: E731
-    linear = scipy.optimize.brentq(lambda w: gain(w) - 1.0 / math.sqrt(2.0), 1e-3, 1e5) / (2.0 * math.pi)
-    limited = math.sqrt(_torque_max_nm(servo) / (j * amplitude_rad)) / (2.0 * math.pi)
-    return min(linear, limited)
+    response = lambda w: np.polyval(numerator, 1j * w) / np.polyval(poly, 1j * w)  # noqa: E731
+    w_linear = scipy.optimize.brentq(lambda w: abs(response(w)) - 1.0 / math.sqrt(2.0), 1e-3, 1e5)
+    torque_max = _torque_max_nm(servo)
+    limited = math.sqrt(math.sqrt(2.0) * torque_max / (j * amplitude_rad)) / (2.0 * math.pi)
+    braking = abs(1.0 - response(w_linear)) * amplitude_rad > torque_max / kp
+    return limited if braking else min(w_linear / (2.0 * math.pi), limited)
 
 
 def held_configuration(servo_arm, plant_arm, q: np.ndarray, joint: int) -> np.ndarray:
