@@ -82,7 +82,7 @@ def test_the_torque_limited_point_is_where_the_output_swing_needs_the_drives_tor
 
 
 def test_past_the_linear_error_the_braking_curve_takes_joint_3_to_its_torque_limit():
-    """Joint 3 (h33 = 0.77 kg m²) has torque to spare at its linear -3 dB point, but a 90° chirp's
+    """Joint 3 (h33 = 0.76 kg m²) has torque to spare at its linear -3 dB point, but a 90° chirp's
     error there exceeds e_lin = τ_max / K_p, where the PV law's braking curve takes over (measured:
     3.48 Hz, and 2.91 Hz with the braking curve patched out): the model predicts the torque-limited
     point, above the linear one; a 0.05 rad chirp stays on the linear point, the same as the base's

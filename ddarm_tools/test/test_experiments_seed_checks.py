@@ -22,6 +22,17 @@ def test_bandwidth_acceleration_is_the_peak_of_the_attenuated_sine():
     assert check.torque_limited_bandwidth_hz_factor == pytest.approx(math.sqrt(52.0 / 0.75 / peak), rel=1e-4)
 
 
+def test_the_inertia_bound_is_where_the_peak_torque_swings_the_attenuated_sine():
+    """Independent: at the bound, the inertia times the -3 dB output sine's peak acceleration (the
+    same central difference as above, 1e-4) is the drive's peak torque; an inertia above it needs more."""
+    f, amplitude, torque = 3.1, math.pi / 4, 230.0
+    t = np.arange(0.0, 1.0 / f, 1e-5)
+    peak = np.max(np.abs(np.diff(10 ** (-3 / 20) * amplitude * np.sin(2 * math.pi * f * t), 2))) / 1e-10
+    bound = seed_checks.inertia_bound("joint2", "bl25", torque, f, amplitude, 2.0)
+    assert bound.max_inertia_kg_m2 * peak == pytest.approx(torque, rel=1e-4)
+    assert bound.arm_inertia_kg_m2 * peak > torque
+
+
 def test_the_coupling_law_is_the_arm_models_g23_over_g22():
     """Independent: on the unbalanced arm (c23 ≠ 0) the model's |G23|/G22 at the Table 7-II
     configurations changes exactly as 20 log |cos(α3 - α2)| (G22 is constant on the six-bar), and
@@ -44,6 +55,12 @@ def test_the_report_carries_the_checks(tmp_path):
     text = (tmp_path / "thesis.md").read_text()
     assert "3.18× as much" in text and "| -140° | +18.9 | -4.0 | -1.0 | +20.0 |" in text
     assert "give the delay and the bandwidth within ±10 %; the longest settling among them is" in text
+    # the inertia bounds: the identified arm's own G22 at the joint-2 bandwidth configuration, beside
+    # the bound from Table 7-I's 230 Nm and the thesis's 3.1 Hz at ±45°
+    g22 = load_arm("mit_3dof_identified").inertia_matrix(np.radians([0.0, 90.0, 0.0]))[1, 1]
+    bound = 230.0 / (10 ** (-3 / 20) * math.pi / 4 * (2 * math.pi * 3.1) ** 2)
+    assert f"| joint2 (bl25, 230 Nm) | 3.1 Hz | {bound:.2f} kg m² | {g22:.2f} kg m² |" in text
+    assert "Above its bound (joint1, joint2) a joint is torque-limited" in text
 
 
 def test_second_order_steps_match_scipy_and_the_torque_loop_fit_meets_the_three_figures():

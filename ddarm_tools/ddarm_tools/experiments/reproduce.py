@@ -16,6 +16,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from ddarm_description import ParameterError, load_arm_parameters
@@ -94,6 +95,8 @@ SLEW_REACH_M = 0.75
 """The slew's tip reach, §7.3.2 ("at 0.75 m"), as the seed row's quantity says."""
 BANDWIDTH_AMPLITUDE_RAD = math.pi / 4
 """Half of the bandwidth test's "about 90 degrees span" (§7.3.2)."""
+BANDWIDTH_ROWS = {"joint1": "yt.bw.base", "joint2": "yt.bw.other", "joint3": "yt.bw.joint3"}
+"""The bandwidth rows of §7.3.2, by joint."""
 TREND_CONFIGURATIONS = (95, 110, 130, 140)
 """The Table 7-II motor 2 → motor 1 configurations (thesis naming), in the experiments' order."""
 
@@ -118,10 +121,19 @@ def consistency_checks(thesis: dict[str, float]) -> list[str]:
     torque = seed_checks.torque_loop(thesis["yt.torque.delay"] / 1e3, thesis["yt.torque.settling"] / 1e3,
                                      thesis["yt.torque.bandwidth"], drive.current_loop_time_constant_s,
                                      ServoParameters().period_s)
+    inertia = []
+    for joint, row in BANDWIDTH_ROWS.items():
+        bandwidth = load_experiment(f"bandwidth_{joint if joint != 'joint1' else 'base'}")
+        plant = load_arm(bandwidth.sim["arm"])
+        motor = plant.joint_motors([joint])[joint]
+        index = plant.joint_names.index(joint)
+        g = plant.inertia_matrix(np.radians(bandwidth.sim["initial_positions_deg"]))[index, index]
+        inertia.append(seed_checks.inertia_bound(joint, motor.name, motor.peak_torque_nm, thesis[row],
+                                                 float(bandwidth.commander["amplitude"][index]), float(g)))
     return seed_checks.markdown(
         slew, trend, torque, f"{thesis['yt.tip.accel']:g} m/s² at {SLEW_REACH_M:g} m, {thesis['yt.bw.base']:g} Hz at "
                      f"±{math.degrees(BANDWIDTH_AMPLITUDE_RAD):g}°",
-        "α3 − α2 of the coupling_m2m1 experiments, the thesis's rows")
+        "α3 − α2 of the coupling_m2m1 experiments, the thesis's rows", inertia, plant.name)
 
 
 def build_table(ours: dict[str, float], notes: dict[str, str], out_dir: Path,
