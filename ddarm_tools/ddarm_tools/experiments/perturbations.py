@@ -104,8 +104,7 @@ def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: f
     servo = _servo(servo_arm, joint)
     servo.set_configuration(q)
     kp, kv, _ = servo.torque_gains_nm(Mode.POSITION)
-    index = servo_arm.joint_names.index(joint)
-    j = float(plant_arm.inertia_matrix(q)[index, index])
+    j = float(plant_arm.inertia_matrix(q)[servo.index, servo.index])
     # the servo's gains (for the inertia it knows) on the true inertia j
     poly = closed_loop_polynomial(NormalisedGains(kp / j, kv / j, 0.0), servo.tau_s)
     # a fed-forward reference velocity adds the zero K_v s to the position reference's path

@@ -95,8 +95,8 @@ SLEW_REACH_M = 0.75
 """The slew's tip reach, §7.3.2 ("at 0.75 m"), as the seed row's quantity says."""
 BANDWIDTH_AMPLITUDE_RAD = math.pi / 4
 """Half of the bandwidth test's "about 90 degrees span" (§7.3.2)."""
-BANDWIDTH_ROWS = {"joint1": "yt.bw.base", "joint2": "yt.bw.other", "joint3": "yt.bw.joint3"}
-"""The bandwidth rows of §7.3.2, by joint."""
+BANDWIDTH_EXPERIMENTS = {"joint1": "bandwidth_base", "joint2": "bandwidth_joint2", "joint3": "bandwidth_joint3"}
+"""The experiments of §7.3.2's bandwidth rows, by joint (each has one row)."""
 TREND_CONFIGURATIONS = (95, 110, 130, 140)
 """The Table 7-II motor 2 → motor 1 configurations (thesis naming), in the experiments' order."""
 
@@ -121,10 +121,12 @@ def consistency_checks(thesis: dict[str, float]) -> list[str]:
     torque = seed_checks.torque_loop(thesis["yt.torque.delay"] / 1e3, thesis["yt.torque.settling"] / 1e3,
                                      thesis["yt.torque.bandwidth"], drive.current_loop_time_constant_s,
                                      ServoParameters().period_s)
+    bandwidths = {joint: load_experiment(name) for joint, name in BANDWIDTH_EXPERIMENTS.items()}
+    (plant_name,) = {e.sim["arm"] for e in bandwidths.values()}
+    plant = load_arm(plant_name)
     inertia = []
-    for joint, row in BANDWIDTH_ROWS.items():
-        bandwidth = load_experiment(f"bandwidth_{joint if joint != 'joint1' else 'base'}")
-        plant = load_arm(bandwidth.sim["arm"])
+    for joint, bandwidth in bandwidths.items():
+        (row,) = bandwidth.rows
         motor = plant.joint_motors([joint])[joint]
         index = plant.joint_names.index(joint)
         g = plant.inertia_matrix(np.radians(bandwidth.sim["initial_positions_deg"]))[index, index]

@@ -270,9 +270,26 @@ def torque_loop(delay_s: float, settling_s: float, bandwidth_hz: float, current_
                            pi_loop_scan(delay_s, bandwidth_hz, current_lag_s, period_s))
 
 
+def _inertia_lines(inertia: list[InertiaBound], arm: str) -> list[str]:
+    over = [b.joint for b in inertia if b.arm_inertia_kg_m2 > b.max_inertia_kg_m2]
+    return [f"**Bandwidth at ±{math.degrees(inertia[0].amplitude_rad):.0f}° against the drives' peak torques "
+            "(Table 7-I)**, read as a torque limit: the −3 dB output sine needs J 10^(−3/20) A (2π f)², so the "
+            "thesis's bandwidth bounds each joint's inertia (the motors on the joints as this project assigns "
+            "them, docs/ARM_MODEL.md; at speed a drive gives less than its peak torque, so these are upper "
+            "bounds).", "",
+            f"| joint (motor, peak torque) | thesis bandwidth | largest inertia | `{arm}` at the experiment's "
+            "configuration |", "|---|---|---|---|",
+            *(f"| {b.joint} ({b.motor}, {b.peak_torque_nm:g} Nm) | {b.bandwidth_hz:g} Hz | "
+              f"{b.max_inertia_kg_m2:.2f} kg m² | {b.arm_inertia_kg_m2:.2f} kg m² |" for b in inertia), "",
+            (f"Above its bound ({', '.join(over)}) a joint is torque-limited below the thesis's figure whatever "
+             "its gains (docs/IDENTIFICATION.md: our rows at this span follow the torque limit). "
+             if over else "Every joint is within its bound. ")
+            + "The thesis gives no masses, so the rows are not inconsistent: they bound the inertias of its arm.",
+            ""]
+
+
 def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, torque: TorqueLoopCheck,
-             slew_inputs: str, trend_inputs: str, inertia: list[InertiaBound] | None = None,
-             arm: str = "") -> list[str]:
+             slew_inputs: str, trend_inputs: str, inertia: list[InertiaBound], arm: str) -> list[str]:
     """The checks as the report's section (ddarm_tools reproduce-thesis)."""
     lines = ["## Can one arm meet these figures together? (checks of the thesis's own numbers)", "",
              f"**Slew against base bandwidth, read as one torque limit** ({slew_inputs}). The slew reached "
@@ -281,24 +298,8 @@ def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, torque: Torque
              "out of the ratio). Both can hold only if the slew's acceleration was set by its profile, below "
              "the drive's limit; had it been the limit, the bandwidth at that span could not exceed "
              f"{slew.torque_limited_bandwidth_hz_factor:.2f}× the thesis's. The thesis does not say which, so "
-             "the rows are not inconsistent: they pin the slew profile below the torque limit.", ""]
-    if inertia:
-        over = [b.joint for b in inertia if b.arm_inertia_kg_m2 > b.max_inertia_kg_m2]
-        lines += [f"**Bandwidth at ±{math.degrees(inertia[0].amplitude_rad):.0f}° against the drives' peak "
-                  "torques (Table 7-I)**, read as a torque limit: the −3 dB output sine needs J 10^(−3/20) A (2π f)², "
-                  "so the thesis's bandwidth bounds each joint's inertia (the motors on the joints as this project "
-                  "assigns them, docs/ARM_MODEL.md; at speed a drive gives less than its peak torque, so these "
-                  "are upper bounds).", "",
-                  f"| joint (motor, peak torque) | thesis bandwidth | largest inertia | `{arm}` at the experiment's "
-                  "configuration |", "|---|---|---|---|"]
-        lines += [f"| {b.joint} ({b.motor}, {b.peak_torque_nm:g} Nm) | {b.bandwidth_hz:g} Hz | "
-                  f"{b.max_inertia_kg_m2:.2f} kg m² | {b.arm_inertia_kg_m2:.2f} kg m² |" for b in inertia]
-        lines += ["", (f"Above its bound ({', '.join(over)}) a joint is torque-limited below the thesis's figure "
-                       "whatever its gains (docs/IDENTIFICATION.md: our rows at this span follow the torque limit). "
-                       if over else "Every joint is within its bound. ")
-                  + "The thesis gives no masses, so the rows are not inconsistent: they bound the inertias of its arm.",
-                  ""]
-    lines += [
+             "the rows are not inconsistent: they pin the slew profile below the torque limit.", "",
+             *_inertia_lines(inertia, arm),
              f"**Table 7-II (motor 2 → motor 1) against the coupling law (6.1)** ({trend_inputs}). A balance "
              "error gives G23 = c23 cos(α3 − α2): a passive/active ratio that follows |cos(α3 − α2)| and does "
              "not depend on the frequency.", "",
