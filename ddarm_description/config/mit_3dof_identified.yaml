@@ -11,7 +11,7 @@ shoulder_height_m: 0.5
 gravity_m_s2: 9.81
 joints:
   joint1: {lower_deg: -170.0, upper_deg: 170.0, motor: bl35, motor_height_m: 0.05}
-  joint2: {lower_deg: 20.0, upper_deg: 160.0, motor: bl25, motor_lateral_m: -0.22}
+  joint2: {lower_deg: 20.0, upper_deg: 160.0, motor: bl25, motor_lateral_m: -0.22, coulomb_friction_nm: 0.018312}
   joint3: {lower_deg: -80.0, upper_deg: 60.0, motor: bl25, motor_lateral_m: 0.3}
 relative_limits_deg: [-150.0, -30.0]
 links:
@@ -55,24 +55,24 @@ links:
     com_m: 0.0
     lateral_m: -0.03125
     inertia_kg_m2: [0.03, 0.65, 0.63]
-    com_normal_m: 0.022322
+    com_normal_m: 0.025507
 servo_design:
-  joint1: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
-    torque_integral_time_factor: 0.349824, pv_velocity_feedforward: false}
-  joint2: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
-    torque_integral_time_factor: 0.349824, pv_velocity_feedforward: false}
-  joint3: {pv_speed_factor: 0.142526, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.280426, torque_feedforward: false,
-    torque_integral_time_factor: 0.349824, pv_velocity_feedforward: false}
+  joint1: {pv_speed_factor: 0.142526, pv_velocity_feedforward: false, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.261619,
+    torque_feedforward: false, torque_integral_time_factor: 0.327467}
+  joint2: {pv_speed_factor: 0.142526, pv_velocity_feedforward: false, pva_pole_ratio_factor: 1.086794, torque_loop_gain_factor: 0.261619,
+    torque_feedforward: false, torque_integral_time_factor: 0.327467}
+  joint3: {pv_speed_factor: 0.142526, pv_velocity_feedforward: false, pva_pole_ratio_factor: 1.086794, torque_loop_gain_factor: 0.261619,
+    torque_feedforward: false, torque_integral_time_factor: 0.327467}
 catalogue_overrides:
   motors:
     bl25:
       torque_ripple:
-      - {per_revolution: 18, amplitude: 0.065713, phase_rad: 0.3}
-      - {per_revolution: 36, amplitude: 0.049285, phase_rad: 1.7}
-  sensors: {isolation_gain_v_per_v: 113.69763}
+      - {per_revolution: 18, amplitude: 0.065744, phase_rad: 0.3}
+      - {per_revolution: 36, amplitude: 0.049308, phase_rad: 1.7}
+  sensors: {isolation_gain_v_per_v: 113.697815}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-22T09:00:12Z'
+  fitted_at: '2026-12-22T12:33:15Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   tolerance_db: 0.5
@@ -83,8 +83,6 @@ provenance:
         on the lag τ/factor, ζ = 0.5 kept (the thesis: ''fairly slow and poor in damping''), position and velocity
         fed back (''position and velocity are fed back'', §7.3.2); one factor for every joint, measured on joint
         2'
-      velocity_feedforward_note: 'pv_velocity_feedforward false set on 2026-12-22 without a refit: the step''s reference
-        has no velocity, so the fitted row does not depend on it (reproduction of that day)'
       row: yt.step.delay.pv
       experiment: step_pv
       thesis: 82.0
@@ -115,13 +113,13 @@ provenance:
       row: yt.stiffness.other
       experiment: stiffness_arm
       thesis: 416.0
-      measured: 415.942955
-      value: 1.077284
-      residual_pct: -0.014
+      measured: 416.327578
+      value: 1.086794
+      residual_pct: 0.079
       converged: true
       runs:
-      - {value: 1.0, measured: 332.738019}
-      - {value: 1.077284, measured: 415.942955}
+      - {value: 1.077284, measured: 405.174335}
+      - {value: 1.086794, measured: 416.327578}
     torque_gain:
       sets: 'servo_design.<every joint>.torque_loop_gain_factor with torque_feedforward false: the torque PI''s
         gain, acting alone (with the demand fed forward the step is the current loop''s whatever the gain: 1.15
@@ -129,27 +127,41 @@ provenance:
       row: yt.torque.delay
       experiment: torque_step
       thesis: 6.0
-      measured: 5.944327
-      value: 0.280426
-      residual_pct: -0.928
+      measured: 5.99871
+      value: 0.261619
+      residual_pct: -0.021
       converged: true
       runs:
-      - {value: 0.29466, measured: 6.017414}
-      - {value: 0.280426, measured: 5.944327}
+      - {value: 0.260122, measured: 6.114321}
+      - {value: 0.261619, measured: 5.99871}
       fitted_with: [torque_integral]
+    torque_integral:
+      sets: 'servo_design.<every joint>.torque_integral_time_factor: the torque PI''s integral time, τ x factor
+        (the rule: on the lag τ); with the gain it fixes delay and bandwidth together'
+      row: yt.torque.bandwidth
+      experiment: torque_bandwidth
+      thesis: 30.0
+      measured: 30.036154
+      value: 0.327467
+      residual_pct: 0.121
+      converged: true
+      runs:
+      - {value: 0.33367, measured: 29.109481}
+      - {value: 0.327467, measured: 30.036154}
+      fitted_with: [torque_gain]
     ripple:
       sets: 'catalogue_overrides.motors.bl25.torque_ripple: every Kt(θ) harmonic''s amplitude times the factor'
       row: yt.ripple.raw
       experiment: torque_ripple
       thesis: 10.0
-      measured: 10.067569
-      value: 1.642833
-      residual_pct: 0.676
+      measured: 10.032409
+      value: 1.643603
+      residual_pct: 0.324
       converged: true
       runs:
-      - {value: 1.0, measured: 6.272244}
-      - {value: 1.594326, measured: 9.722311}
-      - {value: 1.642833, measured: 10.067569}
+      - {value: 1.0, measured: 6.266973}
+      - {value: 1.595667, measured: 9.725481}
+      - {value: 1.643603, measured: 10.032409}
     adc_gain:
       sets: 'catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator''s ADC path gain times the factor
         (the servo''s own current signal, the amplifier''s K_i feedback, is not this path)'
@@ -157,43 +169,12 @@ provenance:
       experiment: torque_calibration
       thesis: 0.223
       measured: 0.223033
-      value: 3.789921
+      value: 3.789927
       residual_pct: 0.015
       converged: true
       runs:
-      - {value: 3.789921, measured: 0.223033}
-    torque_integral:
-      sets: 'servo_design.<every joint>.torque_integral_time_factor: the torque PI''s integral time, τ x factor
-        (the rule: on the lag τ); with the gain it fixes delay and bandwidth together'
-      row: yt.torque.bandwidth
-      experiment: torque_bandwidth
-      thesis: 30.0
-      measured: 29.850359
-      value: 0.349824
-      residual_pct: -0.499
-      converged: true
-      runs:
-      - {value: 0.377022, measured: 28.599121}
-      - {value: 0.349824, measured: 29.850359}
-      fitted_with: [torque_gain]
-    forearm_balance:
-      sets: 'links.<forearm>.com_normal_m (m): the forearm''s mass centre across its axis, which couples joints
-        2 and 3 as -m6 l2 n6 sin(α3 - α2), largest near the 95° configuration where (6.1)''s along-axis term vanishes;
-        the passive joint in its velocity loop (the coupling experiments)'
-      row: yt.t72.m2m1.95.0p5hz
-      experiment: coupling_m2m1_95_0p5hz
-      thesis: -48.0
-      measured: -46.693095
-      value: 0.022322
-      residual_pct: -0.21
-      converged: true
-      runs:
-      - {value: 0.022322, measured: -39.518299}
-      residual_db: -0.018
-      fitted_on: geometric mean of the rows as amplitude ratios
-      rows:
-        yt.t72.m2m1.95.0p5hz: {experiment: coupling_m2m1_95_0p5hz, thesis: -48.0, measured: -46.693095}
-        yt.t72.m2m1.95.5hz: {experiment: coupling_m2m1_95_5hz, thesis: -31.0, measured: -32.343503}
+      - {value: 1.0, measured: 0.05884}
+      - {value: 3.789927, measured: 0.223033}
     upper_arm_balance:
       sets: 'links.<upper_arm>.com_m (m, g2): the upper arm''s mass centre along its axis, which breaks (6.4)''s
         c12 = m2 y2 g2 - m4 y4 g4 + m5 y5 g5 + m6 y6 l2 and couples joint 2 to the base as c12 sin α2; the rows
@@ -218,3 +199,38 @@ provenance:
       rows:
         yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -60.732578}
         yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -48.818182}
+    forearm_balance:
+      sets: 'links.<forearm>.com_normal_m (m): the forearm''s mass centre across its axis, which couples joints
+        2 and 3 as -m6 l2 n6 sin(α3 - α2), largest near the 95° configuration where (6.1)''s along-axis term vanishes;
+        the passive joint in its velocity loop (the coupling experiments)'
+      row: yt.t72.m2m1.95.5hz
+      experiment: coupling_m2m1_95_5hz
+      thesis: -31.0
+      measured: -30.896858
+      value: 0.025507
+      residual_pct: 1.195
+      converged: true
+      runs:
+      - {value: 0.014, measured: -35.909876}
+      - {value: 0.024639, measured: -31.457432}
+      - {value: 0.025507, measured: -30.896858}
+      residual_db: 0.103
+      fitted_with: [joint2_friction]
+    joint2_friction:
+      sets: 'joints.joint2.coulomb_friction_nm (Nm): dry friction on the passive joint of those rows. At 0.5 Hz
+        the coupling torque, |G23| A ω², is 0.06 Nm, so a few hundredths of a Nm stick the joint for part of each
+        cycle; at 5 Hz it is 100 times larger and the friction barely shows. The rows'' spread (5 Hz over 0.5 Hz)
+        fixes the friction, their level the balance'
+      row: yt.t72.m2m1.95.0p5hz
+      experiment: coupling_m2m1_95_0p5hz
+      thesis: -48.0
+      measured: -48.399115
+      value: 0.018312
+      residual_pct: -4.491
+      converged: true
+      runs:
+      - {value: 0.01, measured: -52.460849}
+      - {value: 0.03, measured: -52.481515}
+      - {value: 0.018312, measured: -48.399115}
+      residual_db: -0.399
+      fitted_with: [forearm_balance]

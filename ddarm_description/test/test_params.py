@@ -226,24 +226,27 @@ def test_a_bad_servo_design_factor_is_refused_at_load(tmp_path, mit_data, design
 
 def test_the_identified_set_is_the_ideal_arm_with_only_fitted_values_changed():
     """mit_3dof_identified differs from mit_3dof only where `identify` writes (servo_design,
-    catalogue_overrides, provenance, name, description, and the two balance errors it fits: the
-    forearm's mass centre across its axis, the upper arm's along it); the rest of its mechanism is
-    the ideal one, and each fitted link field is the value its provenance records."""
+    catalogue_overrides, provenance, name, description, the two balance errors it fits, the
+    forearm's mass centre across its axis and the upper arm's along it, and joint 2's dry friction);
+    the rest of its mechanism is the ideal one, and each fitted field is the value its provenance
+    records."""
     import copy
     ideal = yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
     identified = yaml.safe_load((config_dir() / "mit_3dof_identified.yaml").read_text())
     fitted = {"servo_design", "catalogue_overrides", "provenance", "name", "description"}
     record = identified["provenance"]["unknowns"]
-    fitted_links = {("link6", "com_normal_m"): "forearm_balance", ("link2", "com_m"): "upper_arm_balance"}
+    fitted_fields = {("links", "link6", "com_normal_m"): "forearm_balance",
+                     ("links", "link2", "com_m"): "upper_arm_balance",
+                     ("joints", "joint2", "coulomb_friction_nm"): "joint2_friction"}
     mechanism = copy.deepcopy(identified)
-    for (link, key), unknown in fitted_links.items():
-        assert mechanism["links"][link][key] == record[unknown]["value"]
-        mechanism["links"][link][key] = ideal["links"][link].get(key, 0.0)
-        if key not in ideal["links"][link]:
-            del mechanism["links"][link][key]
+    for (section, name, key), unknown in fitted_fields.items():
+        assert mechanism[section][name][key] == record[unknown]["value"]
+        mechanism[section][name][key] = ideal[section][name].get(key, 0.0)
+        if key not in ideal[section][name]:
+            del mechanism[section][name][key]
     assert {k: v for k, v in mechanism.items() if k not in fitted} == {k: v for k, v in ideal.items()
                                                                       if k not in fitted}
     assert set(record) <= {"pv_speed", "pva_base", "pva_arm", "torque_gain", "torque_integral", "ripple", "adc_gain",
-                           *fitted_links.values()}
+                           *fitted_fields.values()}
     assert all({"row", "thesis", "measured", "value", "residual_pct", "converged", "runs"} <= set(r)
                for r in record.values())

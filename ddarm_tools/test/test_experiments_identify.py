@@ -157,35 +157,85 @@ def test_candidates_estimate_with_the_base_sets_calibration_and_the_coupled_fit_
 
 
 def test_one_value_fitted_to_two_rows_in_db_meets_their_mean(tmp_path, monkeypatch):
-    """The forearm's balance against the two 95° coupling rows (−48 and −31 dB): a fake runner
-    answers a linear coupling, 20 log10(n) plus a fixed offset per row that leaves the two rows
-    2 dB further apart than the thesis's. One value cannot meet both: the fit meets their mean
+    """The upper arm's balance against the two 95° motor 1 → base rows (−59 and −49 dB): a fake
+    runner answers a linear coupling, 20 log10(g2) plus a fixed offset per row that leaves the two
+    rows 2 dB further apart than the thesis's. One value cannot meet both: the fit meets their mean
     (the rows' geometric mean as ratios) within the tolerance, each row 1 dB off the other way,
     and the provenance records both rows."""
     import math
     from types import SimpleNamespace
 
     from ddarm_tools.experiments import runner
-    offsets = {"coupling_m2m1_95_0p5hz": ("yt.t72.m2m1.95.0p5hz", -48.0 - 1.0 - 20 * math.log10(0.02)),
-               "coupling_m2m1_95_5hz": ("yt.t72.m2m1.95.5hz", -31.0 + 1.0 - 20 * math.log10(0.02))}
+    offsets = {"coupling_m1base_95_0p5hz": ("yt.t72.m1base.95.0p5hz", -59.0 - 1.0 - 20 * math.log10(0.1)),
+               "coupling_m1base_95_5hz": ("yt.t72.m1base.95.5hz", -49.0 + 1.0 - 20 * math.log10(0.1))}
 
     def fake_run(experiment, out_root, short, composed):
         data = yaml.safe_load(open(experiment.sim["arm"]))
-        n = data["links"]["link6"]["com_normal_m"]
+        g2 = data["links"]["link2"]["com_m"]
         row, offset = offsets[experiment.name]
-        run_dir = tmp_path / f"{experiment.name}-{n}"
+        run_dir = tmp_path / f"{experiment.name}-{g2}"
         run_dir.mkdir()
-        return SimpleNamespace(rows={row: 20 * math.log10(n) + offset}, run_dir=run_dir)
+        return SimpleNamespace(rows={row: 20 * math.log10(g2) + offset}, run_dir=run_dir)
     monkeypatch.setattr(runner, "run_experiment", fake_run)
-    (balance,) = [f for f in idf.UNKNOWNS if f.name == "forearm_balance"]
+    (balance,) = [f for f in idf.UNKNOWNS if f.name == "upper_arm_balance"]
     result = idf.identify("mit_3dof", "x", [balance], tmp_path, True, False, 0.01, 6, log=lambda _line: None,
                           tolerance_db=0.05)
-    record = result.data["provenance"]["unknowns"]["forearm_balance"]
-    assert record["converged"] and record["value"] == pytest.approx(0.02, rel=0.01)
+    record = result.data["provenance"]["unknowns"]["upper_arm_balance"]
+    assert record["converged"] and record["value"] == pytest.approx(0.1, rel=0.01)
     assert abs(record["residual_db"]) < 0.1
-    assert record["rows"]["yt.t72.m2m1.95.0p5hz"]["measured"] == pytest.approx(-49.0, abs=0.1)
-    assert record["rows"]["yt.t72.m2m1.95.5hz"]["measured"] == pytest.approx(-30.0, abs=0.1)
-    assert result.data["links"]["link6"]["com_normal_m"] == record["value"]
+    assert record["rows"]["yt.t72.m1base.95.0p5hz"]["measured"] == pytest.approx(-60.0, abs=0.1)
+    assert record["rows"]["yt.t72.m1base.95.5hz"]["measured"] == pytest.approx(-48.0, abs=0.1)
+    assert result.data["links"]["link2"]["com_m"] == record["value"]
+
+
+def _stuck_coupling_rows(balance_m: float, friction_nm: float) -> dict[str, float]:
+    """A passive joint under a linear coupling ∝ the balance error, with dry friction: the 5 Hz row
+    is the coupling's (its torque is far above the friction); at 0.5 Hz the joint moves only while the
+    coupling torque, 3 Nm per m of balance error here, exceeds the friction, down to a floor. Both in
+    dB; at (25 mm, 0.01 Nm) they are the thesis's −31 and −48 dB."""
+    import math
+    torque = 3.0 * balance_m
+    moving = max(1.0 - friction_nm / torque, 0.01)
+    at_answer = 0.025 * (1.0 - 0.01 / 0.075)
+    return {"yt.t72.m2m1.95.5hz": -31.0 + 20 * math.log10(balance_m / 0.025),
+            "yt.t72.m2m1.95.0p5hz": -48.0 + 20 * math.log10(balance_m * moving / at_answer)}
+
+
+def test_the_forearm_balance_and_joint2_friction_are_fitted_together_on_the_two_95_degree_rows(tmp_path, monkeypatch):
+    """One balance error scales both rows alike, so alone it meets only their mean; dry friction on
+    the passive joint lowers the 0.5 Hz row and leaves the 5 Hz one, so the pair meets both rows. A
+    fake runner answers ``_stuck_coupling_rows`` (a law the fit does not know); from the declared
+    start the coupled fit puts both rows within the 0.1 dB asked, writes the friction on joint 2
+    only, and records each value with its row and its partner."""
+    import math
+    from types import SimpleNamespace
+
+    from ddarm_tools.experiments import runner
+
+    def fake_run(experiment, out_root, short, composed):
+        data = yaml.safe_load(open(experiment.sim["arm"]))
+        rows = _stuck_coupling_rows(data["links"]["link6"]["com_normal_m"],
+                                    data["joints"]["joint2"].get("coulomb_friction_nm", 0.0))
+        row = {"coupling_m2m1_95_5hz": "yt.t72.m2m1.95.5hz", "coupling_m2m1_95_0p5hz": "yt.t72.m2m1.95.0p5hz"}
+        run_dir = tmp_path / f"{experiment.name}-{len(list(tmp_path.iterdir()))}"
+        run_dir.mkdir()
+        return SimpleNamespace(rows={row[experiment.name]: rows[row[experiment.name]]}, run_dir=run_dir)
+    monkeypatch.setattr(runner, "run_experiment", fake_run)
+    (group,) = [f for f in idf.UNKNOWNS if f.name == "joint2_coupling"]
+    result = idf.identify("mit_3dof", "x", [group], tmp_path, True, False, 0.02, 6, log=lambda _line: None,
+                          tolerance_db=0.1)
+    record = result.data["provenance"]["unknowns"]
+    balance, friction = record["forearm_balance"], record["joint2_friction"]
+    assert balance["converged"] and friction["converged"], record
+    assert abs(balance["residual_db"]) <= 0.1 and abs(friction["residual_db"]) <= 0.1
+    assert balance["value"] == pytest.approx(0.025, rel=0.02) and friction["value"] == pytest.approx(0.01, rel=0.1)
+    assert balance["fitted_with"] == ["joint2_friction"] and friction["row"] == "yt.t72.m2m1.95.0p5hz"
+    joints = result.data["joints"]
+    assert joints["joint2"]["coulomb_friction_nm"] == friction["value"]
+    assert all("coulomb_friction_nm" not in joints[j] for j in ("joint1", "joint3"))
+    # the balance alone, at the fitted value without friction, leaves the 0.5 Hz row above the thesis's
+    alone = _stuck_coupling_rows(balance["value"], 0.0)["yt.t72.m2m1.95.0p5hz"]
+    assert alone > -48.0 + 1.0 and math.isfinite(alone)
 
 
 @pytest.mark.parametrize("tolerance_db, converges", [(idf.DB_TOLERANCE, True), (0.05, False)])
@@ -198,21 +248,45 @@ def test_a_db_fit_stops_within_the_db_tolerance_on_rows_read_in_counts(tmp_path,
     from types import SimpleNamespace
 
     from ddarm_tools.experiments import runner
-    offsets = {"coupling_m2m1_95_0p5hz": ("yt.t72.m2m1.95.0p5hz", -48.0 - 20 * math.log10(0.02)),
-               "coupling_m2m1_95_5hz": ("yt.t72.m2m1.95.5hz", -31.0 - 20 * math.log10(0.02))}
+    offsets = {"coupling_m1base_95_0p5hz": ("yt.t72.m1base.95.0p5hz", -59.0 - 20 * math.log10(0.1)),
+               "coupling_m1base_95_5hz": ("yt.t72.m1base.95.5hz", -49.0 - 20 * math.log10(0.1))}
 
     def fake_run(experiment, out_root, short, composed):
         data = yaml.safe_load(open(experiment.sim["arm"]))
-        n = data["links"]["link6"]["com_normal_m"]
+        n = data["links"]["link2"]["com_m"]
         row, offset = offsets[experiment.name]
         run_dir = tmp_path / f"{experiment.name}-{n}"
         run_dir.mkdir(exist_ok=True)
         return SimpleNamespace(rows={row: 0.8 * round((20 * math.log10(n) + offset) / 0.8) + 0.3}, run_dir=run_dir)
     monkeypatch.setattr(runner, "run_experiment", fake_run)
-    (balance,) = [f for f in idf.UNKNOWNS if f.name == "forearm_balance"]
+    (balance,) = [f for f in idf.UNKNOWNS if f.name == "upper_arm_balance"]
     result = idf.identify("mit_3dof", "x", [balance], tmp_path, True, False, 0.02, 6, log=lambda _line: None,
                           tolerance_db=tolerance_db)
-    record = result.data["provenance"]["unknowns"]["forearm_balance"]
+    record = result.data["provenance"]["unknowns"]["upper_arm_balance"]
     assert record["converged"] is converges
     assert abs(record["residual_db"]) <= (tolerance_db if converges else 0.8)
     assert result.data["provenance"]["tolerance_db"] == tolerance_db
+
+
+def test_the_upper_arms_balance_is_fitted_before_the_rows_it_moves(tmp_path):
+    """The motor 1 → base rows (joint 2 driving, the base passive) see G12, which has no term of the
+    forearm's offset across its axis, while the upper arm's mass centre moves h22, the inertia of the
+    passive joint 2 under the motor 2 → motor 1 rows: so `upper_arm_balance` is fitted first and
+    `joint2_coupling` on its value (fitted the other way round, the 0.5 Hz row of the finished set
+    read 1.2 dB below its fit). Checked on the arm model at the 95° configuration of both rows."""
+    import numpy as np
+    names = [f.name for f in idf.UNKNOWNS]
+    assert names.index("upper_arm_balance") < names.index("joint2_coupling")
+    base = yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
+    q = np.radians([0.0, 90.0, -5.0])
+
+    def inertia(values):
+        path = tmp_path / f"trial{len(list(tmp_path.iterdir()))}.yaml"
+        path.write_text(yaml.safe_dump(idf.candidate_set(base, values, "trial")))
+        return load_arm(path).inertia_matrix(q)
+    ideal = inertia({})
+    off_axis = inertia({"forearm_balance": 0.025, "joint2_friction": 0.02})
+    heavier_back = inertia({"upper_arm_balance": 0.13})
+    assert off_axis[0, 1] == pytest.approx(ideal[0, 1], abs=1e-12)      # G12: no n6 term, no friction
+    assert abs(off_axis[1, 2] - ideal[1, 2]) > 0.05                      # G23 = −m6 l2 n6 sin(α3 − α2)
+    assert heavier_back[1, 1] - ideal[1, 1] == pytest.approx(4.5 * 0.13 ** 2, rel=1e-6)   # m2 g2²

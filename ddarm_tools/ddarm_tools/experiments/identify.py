@@ -11,7 +11,8 @@ within the tolerance of the thesis's value (a dB row: within ``--tolerance-db``,
 peak-to-peak of resolver counts moves in steps of a count), or the runs are spent. Values that move each other's
 rows strongly are a ``Coupled`` group, fitted at once by a Newton step in log-log space on as many
 rows (the torque PI's gain and integral time on the torque step's delay and the torque loop's
-bandwidth). The unknowns are fitted one after another in the order of ``UNKNOWNS``, each on the set
+bandwidth; the forearm's balance and joint 2's dry friction on the 95° motor 2 -> motor 1 rows).
+The unknowns are fitted one after another in the order of ``UNKNOWNS``, each on the set
 with every earlier value; a later value can move an earlier row a little (docs/IDENTIFICATION.md:
 the ripple moves the joints 2-3 stiffness by 3 %), and a second pass, ``--base`` the identified
 set, refits from there. The result is written
@@ -251,6 +252,12 @@ def _link_field(role: str, key: str) -> Apply:
     return apply
 
 
+def _joint_field(joint: str, key: str) -> Apply:
+    def apply(data: dict[str, Any], value: float) -> None:
+        _set(data, ("joints", joint, key), round(value, 6))
+    return apply
+
+
 UNKNOWNS: tuple[Fit, ...] = (
     Unknown("pv_speed", "yt.step.delay.pv", "step_pv", -1.0, (0.05, 2.0),
             _pv_speed,
@@ -281,15 +288,6 @@ UNKNOWNS: tuple[Fit, ...] = (
     Unknown("adc_gain", "yt.cal.cw", "torque_calibration", 1.0, (0.1, 10.0), _isolation_gain,
             "catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator's ADC path gain times the factor "
             "(the servo's own current signal, the amplifier's K_i feedback, is not this path)"),
-    Unknown("forearm_balance", "yt.t72.m2m1.95.0p5hz", "coupling_m2m1_95_0p5hz", 1.0, (0.0005, 0.1),
-            _link_field("forearm", "com_normal_m"),
-            "links.<forearm>.com_normal_m (m): the forearm's mass centre across its axis, which couples joints "
-            "2 and 3 as -m6 l2 n6 sin(α3 - α2), largest near the 95° configuration where (6.1)'s along-axis "
-            "term vanishes; the passive joint in its velocity loop (the coupling experiments)",
-            also=(("yt.t72.m2m1.95.5hz", "coupling_m2m1_95_5hz"),), db=True,
-            # the along-axis trial put both 95° rows within 1.5 dB at g6 = 160 mm (docs/IDENTIFICATION.md):
-            # across the axis the same G23 takes 160 mm x |cos 95°| / sin 95° = 14 mm
-            start=0.014),
     Unknown("upper_arm_balance", "yt.t72.m1base.95.0p5hz", "coupling_m1base_95_0p5hz", 1.0, (0.005, 0.3),
             _link_field("upper_arm", "com_m"),
             "links.<upper_arm>.com_m (m, g2): the upper arm's mass centre along its axis, which breaks (6.4)'s "
@@ -297,14 +295,40 @@ UNKNOWNS: tuple[Fit, ...] = (
             "the rows fix |c12|, not which term of it is off (the forearm's mass off its design lateral "
             "position by |c12| / (m6 l2) would read the same) nor g2's sign; the base in its velocity loop",
             also=(("yt.t72.m1base.95.5hz", "coupling_m1base_95_5hz"),), db=True,
-            # the forearm's fit reads the passive base at d13 = m6 y6 n6 = 0.0046 kg m² as -70.8 dB: the
-            # thesis's -59 dB wants |c12| about 3.9 times that, 0.018 kg m², g2 = 0.018 / (m2 |y2|) = 0.13 m
+            # a forearm fit of 2026-12-18 read the passive base at d13 = m6 y6 n6 = 0.0046 kg m² as -70.8 dB:
+            # the thesis's -59 dB wants |c12| about 3.9 times that, 0.018 kg m², g2 = 0.018 / (m2 |y2|) = 0.13 m
             start=0.13),
+    Coupled("joint2_coupling", (
+        Unknown("forearm_balance", "yt.t72.m2m1.95.5hz", "coupling_m2m1_95_5hz", 1.0, (0.0005, 0.1),
+                _link_field("forearm", "com_normal_m"),
+                "links.<forearm>.com_normal_m (m): the forearm's mass centre across its axis, which couples "
+                "joints 2 and 3 as -m6 l2 n6 sin(α3 - α2), largest near the 95° configuration where (6.1)'s "
+                "along-axis term vanishes; the passive joint in its velocity loop (the coupling experiments)",
+                db=True,
+                # the along-axis trial put both 95° rows within 1.5 dB at g6 = 160 mm (docs/IDENTIFICATION.md):
+                # across the axis the same G23 takes 160 mm x |cos 95°| / sin 95° = 14 mm
+                start=0.014),
+        Unknown("joint2_friction", "yt.t72.m2m1.95.0p5hz", "coupling_m2m1_95_0p5hz", -0.5, (1e-4, 1.0),
+                _joint_field("joint2", "coulomb_friction_nm"),
+                "joints.joint2.coulomb_friction_nm (Nm): dry friction on the passive joint of those rows. At "
+                "0.5 Hz the coupling torque, |G23| A ω², is 0.06 Nm, so a few hundredths of a Nm stick the "
+                "joint for part of each cycle; at 5 Hz it is 100 times larger and the friction barely shows. "
+                "The rows' spread (5 Hz over 0.5 Hz) fixes the friction, their level the balance",
+                db=True,
+                # where the 0.5 Hz row starts to feel it: 0.01 Nm read it 3.1 dB lower on the balance
+                # of 2026-12-22, 0.05 Nm at the resolver's floor (docs/IDENTIFICATION.md)
+                start=0.01)),
+        # d log(row) / d log(balance, friction), from trial runs on the identified set: both rows scale
+        # with the coupling; friction lowers the 0.5 Hz row only, and more coupling torque unsticks it
+        jacobian=((1.0, 0.0), (2.0, -0.5))),
 )
 """In fitting order (a Coupled group is fitted at once). The servo loops come first (the ripple's
 row depends on how joint 3 is moved); the ADC gain last, since it changes only what the estimator
-sees and its run's calibration is the identified set's; the forearm's balance after it (the
-coupling rows read the servos' loops, not the other way round)."""
+sees and its run's calibration is the identified set's; the coupling rows after it (they read the
+servos' loops, not the other way round), the upper arm's balance first: its rows, joint 2 driving
+the passive base, see neither the forearm's balance (G12 has no n6 term) nor joint 2's friction
+(their driven joint), while the upper arm's mass centre moves h22, and with it the passive joint 2's
+velocity loop, under the motor 2 -> motor 1 rows."""
 
 
 def parts(fit: Fit) -> tuple[Unknown, ...]:
@@ -363,6 +387,7 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
     # a candidate is a file, so the runner finds no shipped calibration for it: its estimator gets
     # the base set's (the ADC-gain fit's own run calibrates; its row does not use the file)
     base_calibration = calibration_of(str(base.get("name", base_name)))
+    db_tolerance = 10.0 ** (tolerance_db / 20.0) - 1.0
     values: dict[str, float] = {}
     provenance: dict[str, Any] = {}
     chosen_runs: dict[str, Path] = {}
@@ -391,13 +416,14 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
         records = [earlier_records.get(u.name, {}) for u in group]
         start = [r["value"] if r.get("converged") else u.start for u, r in zip(group, records)]
         targets = [u.combined(seeds) for u in group]
+        # rows in dB (a group's, or one unknown's) stop within the dB tolerance, as amplitude ratios
+        fit_tolerance = db_tolerance if all(u.db for u in group) else tolerance
         if isinstance(fit, Coupled):
             results = fit_vector(measure, targets, start, [list(r) for r in fit.jacobian],
-                                 [u.bounds for u in group], tolerance, max_runs)
+                                 [u.bounds for u in group], fit_tolerance, max_runs)
         else:
-            scalar_tolerance = 10.0 ** (tolerance_db / 20.0) - 1.0 if fit.db else tolerance
             results = [fit_scalar(lambda v: measure([v])[0], targets[0], start[0], fit.exponent, fit.bounds,
-                                  scalar_tolerance, max_runs)]
+                                  fit_tolerance, max_runs)]
         chosen, measured = trials[tuple(r.value for r in results)]
         for u, result in zip(group, results):
             values[u.name] = result.value
@@ -421,7 +447,9 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
                     for row, e in u.pairs}
             if isinstance(fit, Coupled):
                 provenance[u.name]["fitted_with"] = [o.name for o in group if o is not u]
-            log(f"identify: {u.name} = {result.value:.5g}, {u.row} {result.residual_pct:+.2f} % of the thesis"
+            off = (f"{provenance[u.name]['residual_db']:+.2f} dB" if u.db
+                   else f"{result.residual_pct:+.2f} %")
+            log(f"identify: {u.name} = {result.value:.5g}, {u.row} {off} of the thesis"
                 f"{'' if result.converged else ' (NOT within the tolerance)'}")
     data = candidate_set(base, values, name)
     # refitting some unknowns of an identified set keeps the record of the others
