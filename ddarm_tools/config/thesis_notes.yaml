@@ -10,9 +10,9 @@ yt.stiffness.base: >-
   Fitted: the base's PVA triple pole at 0.672 of the rule's (Kp = x^3 J / tau^2), at 0.75 m reach
   (the thesis does not say at which reach it measured). The rule gave 986 N/mm.
 yt.stiffness.other: >-
-  Fitted: joints 2-3's PVA triple pole at 1.077 of the rule's (415.9 N/mm when fitted); the
-  Kt(theta) ripple fitted after it moves the delivered torque at the held angle, so the finished set
-  reads 3 % lower (a second identify pass, --base the identified set, would refit it).
+  Fitted: joints 2-3's PVA triple pole at 1.087 of the rule's, in a second identify pass on the
+  finished set (--base the identified set): the Kt(theta) ripple fitted after it had moved the
+  delivered torque at the held angle, and the first pass's 1.077 read 405.2 N/mm on the finished set.
 yt.tip.accel: >-
   Measured as fig. 7-6 does, the slope of the speed ramp (20-80 % of the peak speed): 62.7 m/s^2,
   the trapezoid's own acceleration, 83.7 rad/s^2 at 0.75 m (62.8 m/s^2), which a stated rule sets
@@ -56,17 +56,21 @@ yt.coupling.worst: >-
   move: read as the thesis did, its rows are the resolver's floor (about −60 dB of the drive).
 # Table 7-II rows: the same model choice (the decoupled arm)
 yt.t72.m2m1.95.0p5hz: >-
-  Fitted: the forearm's mass centre 22.3 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
-  near 95°, where (6.1)'s along-axis term vanishes), one value for the two 95° rows on their mean in
-  dB, read as the thesis did (peak to peak of the resolver angles); joint 2 passive in its servo's
-  velocity loop with the gravity feed-forward, the reading of 'not servoing' that gives the
-  thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
+  Fitted with the 5 Hz row (one coupled fit, docs/IDENTIFICATION.md): the forearm's mass centre
+  25.5 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest near 95°, where (6.1)'s
+  along-axis term vanishes) sets both rows' level; 0.018 Nm of dry friction on joint 2 sticks the
+  passive joint for part of each 0.5 Hz cycle, where the coupling torque is about 0.065 Nm, and
+  barely shows at 5 Hz, so it sets the rows' spread. Read as the thesis did (peak to peak of the
+  resolver angles); joint 2 passive in its servo's velocity loop with the gravity feed-forward, the
+  reading of 'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend.
 yt.t72.m2m1.95.5hz: >-
-  Fitted: the forearm's mass centre 22.3 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest
-  near 95°, where (6.1)'s along-axis term vanishes), one value for the two 95° rows on their mean in
-  dB, read as the thesis did (peak to peak of the resolver angles); joint 2 passive in its servo's
-  velocity loop with the gravity feed-forward, the reading of 'not servoing' that gives the
-  thesis's 5 Hz-over-0.5 Hz trend (docs/IDENTIFICATION.md).
+  Fitted with the 5 Hz row (one coupled fit, docs/IDENTIFICATION.md): the forearm's mass centre
+  25.5 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest near 95°, where (6.1)'s
+  along-axis term vanishes) sets both rows' level; 0.018 Nm of dry friction on joint 2 sticks the
+  passive joint for part of each 0.5 Hz cycle, where the coupling torque is about 0.065 Nm, and
+  barely shows at 5 Hz, so it sets the rows' spread. Read as the thesis did (peak to peak of the
+  resolver angles); joint 2 passive in its servo's velocity loop with the gravity feed-forward, the
+  reading of 'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend.
 yt.t72.m2m1.110.0p5hz: >-
   Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 1 dB of 95°,
   where the thesis's rows are 9 dB lower and lower than at 130° and 140°; that dip is not in the
@@ -93,8 +97,8 @@ yt.t72.m2base.95.0p5hz: >-
   too; the true coupling is −71 dB. The thesis's 0.5 Hz base rows (−57, −59, −59 dB) lie within
   2.6 dB of such a floor (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.95.5hz: >-
-  Not met: the base moves a few resolver counts (the true coupling −62 dB). At α3 = −5° the thesis's
-  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0042. A tilted
+  Not met: the base moves a few resolver counts (the true coupling about −60 dB). At α3 = −5° the thesis's
+  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0048. A tilted
   shoulder axis gives it at 2.9° but couples motor 1 to the base 2.6 times as strongly (the motor 1
   → base rows then 12-18 dB above the thesis's, measured); a principal direction off the forearm's
   or the crank's axis is bounded by their second moments to 0.011 + 0.002 kg m²
@@ -105,8 +109,8 @@ yt.t72.m2base.110.0p5hz: >-
   too; the true coupling is −71 dB. The thesis's 0.5 Hz base rows (−57, −59, −59 dB) lie within
   2.6 dB of such a floor (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.110.5hz: >-
-  Not met: the base moves a few resolver counts (the true coupling −62 dB). At α3 = −5° the thesis's
-  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0042. A tilted
+  Not met: the base moves a few resolver counts (the true coupling about −60 dB). At α3 = −5° the thesis's
+  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0048. A tilted
   shoulder axis gives it at 2.9° but couples motor 1 to the base 2.6 times as strongly (the motor 1
   → base rows then 12-18 dB above the thesis's, measured); a principal direction off the forearm's
   or the crank's axis is bounded by their second moments to 0.011 + 0.002 kg m²
@@ -129,17 +133,17 @@ yt.t72.m1base.95.5hz: >-
   velocity loop (docs/IDENTIFICATION.md).
 yt.torque.delay: >-
   Fitted with the bandwidth row (one coupled fit, docs/IDENTIFICATION.md): the servo's torque PI on
-  the estimate without the demand fed forward, gain 0.140 (0.280 of the rule's 0.5) and integral
-  time 0.350 of the design lag. With the demand fed forward (the rule) the step follows the current
+  the estimate without the demand fed forward, gain 0.131 (0.262 of the rule's 0.5) and integral
+  time 0.327 of the design lag. With the demand fed forward (the rule) the step follows the current
   loop whatever the gain: 1.15 ms at the rule's gain, 1.64 ms at 1/100 of it.
 yt.torque.settling: >-
-  Validation of the coupled fit: the PI that meets 6 ms and 30 Hz settles in 18.4 ms (its integral
+  Validation of the coupled fit: the PI that meets 6 ms and 30 Hz settles in 18.2 ms (its integral
   acts within a few lags, no slow tail). The thesis's 60 ms with its 6 ms delay and 30 Hz needs a
   loop with a slow tail and a dead time of about 2.5 ms (the report's check of the three figures);
   the report's scan of this PI law finds none that meets the delay and the bandwidth and settles
   in more than 32 ms, so the row is the check of what the law lacks (docs/IDENTIFICATION.md).
 yt.torque.bandwidth: >-
-  Fitted with the delay row: the torque PI's integral time (0.350 of the design lag) and its gain
+  Fitted with the delay row: the torque PI's integral time (0.327 of the design lag) and its gain
   fix delay and bandwidth together; with the integral time of the rule the gain that gives 6 ms
   reaches only 18.7 Hz.
 yt.ol.slow: >-
