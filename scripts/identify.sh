@@ -9,5 +9,6 @@ bash "$root/scripts/setup.sh" >/dev/null
 # shellcheck disable=SC1091
 . "$root/scripts/env.sh"
 cd "$root"
-"$root/install/ddarm_tools/lib/ddarm_tools/ddarm_tools" identify --out "$root/runs/identify" "$@"
+# runs/ relative to the root: the calibration it ships names its run's set inside the repository
+"$root/install/ddarm_tools/lib/ddarm_tools/ddarm_tools" identify --out runs/identify "$@"
 bash "$root/scripts/setup.sh" >/dev/null

@@ -69,10 +69,10 @@ catalogue_overrides:
       torque_ripple:
       - {per_revolution: 18, amplitude: 0.065744, phase_rad: 0.3}
       - {per_revolution: 36, amplitude: 0.049308, phase_rad: 1.7}
-  sensors: {isolation_gain_v_per_v: 113.697815}
+  sensors: {isolation_gain_v_per_v: 113.69781}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-22T12:33:15Z'
+  fitted_at: '2026-12-22T13:01:49Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   tolerance_db: 0.5
@@ -173,7 +173,6 @@ provenance:
       residual_pct: 0.015
       converged: true
       runs:
-      - {value: 1.0, measured: 0.05884}
       - {value: 3.789927, measured: 0.223033}
     upper_arm_balance:
       sets: 'links.<upper_arm>.com_m (m, g2): the upper arm''s mass centre along its axis, which breaks (6.4)''s
