@@ -16,11 +16,21 @@ Q_BANDWIDTH = np.radians([0.0, 90.0, -10.0])
 Q_STIFFNESS = np.radians([0.0, 60.0, -28.96])
 
 
-def _set(tmp_path, perturbation):
-    base = yaml.safe_load((config_dir() / f"{ARM}.yaml").read_text())
+def _set(tmp_path, perturbation, base=None):
+    base = base or yaml.safe_load((config_dir() / f"{ARM}.yaml").read_text())
     path = tmp_path / f"{perturbation.name}.yaml"
     path.write_text(yaml.safe_dump(P.perturbed_set(base, perturbation)))
     return load_arm(path), load_arm(path, payload_kg=perturbation.payload_kg)
+
+
+def _with_friction(tmp_path, friction_nm):
+    """The identified set with joint 2's dry friction replaced (0: none), as a mapping and an arm."""
+    base = yaml.safe_load((config_dir() / f"{ARM}.yaml").read_text())
+    base["joints"]["joint2"]["coulomb_friction_nm"] = friction_nm
+    base["name"] = f"{ARM}_friction_{friction_nm:g}".replace(".", "p")
+    path = tmp_path / f"{base['name']}.yaml"
+    path.write_text(yaml.safe_dump(base))
+    return base, load_arm(path)
 
 
 def test_the_swapped_set_has_the_motors_swapped_and_nothing_else(tmp_path):
@@ -139,10 +149,11 @@ def test_the_coupling_prediction_follows_the_passive_joints_velocity_loop(tmp_pa
     one |G23| ω / K_v far below the loop's crossover and |G23| / J22 far above it (1e-6), about
     where joint 3 holds its gravity load (the PV law's static error); a 5 kg tip payload the servo
     does not know sags joint 3 more, adds m l2 l6 cos(α3 − α2) to G23 and m l2² to J22 (the plant's
-    G), and leaves the servo's K_v."""
+    G), and leaves the servo's K_v. Without friction the amplitude drops out."""
     from ddarm_control.params import Mode
-    ideal, ref = load_arm("mit_3dof"), load_arm(ARM)
-    assert P.predicted_coupling_ratio(ideal, ideal, Q_COUPLING, 2, 1, 0.5) < 1e-12
+    base, ref = _with_friction(tmp_path, 0.0)
+    ideal = load_arm("mit_3dof")
+    assert P.predicted_coupling_ratio(ideal, ideal, Q_COUPLING, 2, 1, 0.5, 0.1) < 1e-12
     g = ref.inertia_matrix(Q_COUPLING)
     servo = P._servo(ref, "joint2")
     servo.set_configuration(Q_COUPLING)
@@ -157,11 +168,13 @@ def test_the_coupling_prediction_follows_the_passive_joints_velocity_loop(tmp_pa
     g = ref.inertia_matrix(held)
     servo.set_configuration(held)
     kv = servo.torque_gains_nm(Mode.POSITION)[1]
-    assert P.predicted_coupling_ratio(ref, ref, Q_COUPLING, 2, 1, 1e-4) == pytest.approx(
+    assert P.predicted_coupling_ratio(ref, ref, Q_COUPLING, 2, 1, 1e-4, 0.1) == pytest.approx(
         abs(g[1, 2]) * 2 * math.pi * 1e-4 / kv, rel=1e-6)
-    assert P.predicted_coupling_ratio(ref, ref, Q_COUPLING, 2, 1, 1e5) == pytest.approx(
+    assert P.predicted_coupling_ratio(ref, ref, Q_COUPLING, 2, 1, 1e5, 0.1) == pytest.approx(
         abs(g[1, 2]) / g[1, 1], rel=1e-6)
-    servo_arm, plant_arm = _set(tmp_path, P.PERTURBATIONS[0])
+    assert P.predicted_coupling_ratio(ref, ref, Q_COUPLING, 2, 1, 0.5, 0.01) == pytest.approx(
+        P.predicted_coupling_ratio(ref, ref, Q_COUPLING, 2, 1, 0.5, 0.1), rel=1e-12)
+    servo_arm, plant_arm = _set(tmp_path, P.PERTURBATIONS[0], base)
     sagged = P.held_configuration(servo_arm, plant_arm, Q_COUPLING, 2)
     assert sagged[2] < held[2] - math.radians(5.0)       # the payload's 29 Nm more on the same K_p
     g0, gp = ref.inertia_matrix(sagged), plant_arm.inertia_matrix(sagged)
@@ -171,8 +184,53 @@ def test_the_coupling_prediction_follows_the_passive_joints_velocity_loop(tmp_pa
     servo.set_configuration(sagged)
     kv = servo.torque_gains_nm(Mode.POSITION)[1]
     w = 2 * math.pi * 5.0
-    assert P.predicted_coupling_ratio(servo_arm, plant_arm, Q_COUPLING, 2, 1, 5.0) == pytest.approx(
+    assert P.predicted_coupling_ratio(servo_arm, plant_arm, Q_COUPLING, 2, 1, 5.0, 0.1) == pytest.approx(
         abs(gp[1, 2]) * w / math.hypot(gp[1, 1] * w, kv), rel=1e-9)
+
+
+def test_dry_friction_on_the_passive_joint_holds_it_still_below_its_describing_functions_torque(tmp_path):
+    """With dry friction F on joint 2, the model takes its describing function (a damping 4F/(π u)
+    at the velocity amplitude u). Checked against an independent solution: the fixed point of
+    X = T / |−J22 ω² + i ω (K_v + 4F/(π ω X))| by bisection on X, to 1e-9. Friction lowers the
+    0.5 Hz ratio and barely the 5 Hz one (the coupling torque there is 100 times larger); a joint
+    whose coupling torque T = |G23| A ω² is at most 4F/π is held still; the amplitude must be a
+    positive finite angle."""
+    from ddarm_control.params import Mode
+    _, free = _with_friction(tmp_path, 0.0)
+    _, rough = _with_friction(tmp_path, 0.0183)
+    held = P.held_configuration(rough, rough, Q_COUPLING, 2)
+    g = rough.inertia_matrix(held)
+    servo = P._servo(rough, "joint2")
+    servo.set_configuration(held)
+    kv = servo.torque_gains_nm(Mode.POSITION)[1]
+
+    def fixed_point(frequency_hz, amplitude, friction):
+        w = 2 * math.pi * frequency_hz
+        torque = abs(g[1, 2]) * amplitude * w * w
+
+        def excess(x):                       # the response a swing x asks for, minus x
+            damping = kv + 4 * friction / (math.pi * w * x)
+            return torque / abs(complex(-g[1, 1] * w * w, w * damping)) - x
+        lo, hi = 1e-15, torque / abs(complex(-g[1, 1] * w * w, w * kv))
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if excess(mid) > 0 else (lo, mid)
+        return 0.5 * (lo + hi) / amplitude
+    for frequency in (0.5, 5.0):
+        assert P.predicted_coupling_ratio(rough, rough, Q_COUPLING, 2, 1, frequency, 0.1) == pytest.approx(
+            fixed_point(frequency, 0.1, 0.0183), rel=1e-9)
+    low = P.predicted_coupling_ratio(rough, rough, Q_COUPLING, 2, 1, 0.5, 0.1) / \
+        P.predicted_coupling_ratio(free, free, Q_COUPLING, 2, 1, 0.5, 0.1)
+    high = P.predicted_coupling_ratio(rough, rough, Q_COUPLING, 2, 1, 5.0, 0.1) / \
+        P.predicted_coupling_ratio(free, free, Q_COUPLING, 2, 1, 5.0, 0.1)
+    assert low < 0.8 and 0.99 < high < 1.0
+    w = 2 * math.pi * 0.5
+    stuck = 4 * 0.0183 / math.pi / (abs(g[1, 2]) * w * w)        # the amplitude whose T is 4F/π
+    assert P.predicted_coupling_ratio(rough, rough, Q_COUPLING, 2, 1, 0.5, 0.999 * stuck) == 0.0
+    assert P.predicted_coupling_ratio(rough, rough, Q_COUPLING, 2, 1, 0.5, 1.01 * stuck) > 0.0
+    for bad in (0.0, -0.1, math.nan, math.inf):
+        with pytest.raises(ValueError, match="positive finite angle"):
+            P.predicted_coupling_ratio(rough, rough, Q_COUPLING, 2, 1, 0.5, bad)
 
 
 def test_coupling_rows_are_compared_as_read_and_as_the_true_coupling(tmp_path, monkeypatch):

@@ -28,7 +28,8 @@ is printed beside the design model's:
   joint's linearised motion J22 q̈2 + K_v q̇2 = −G23 q̈3 gives |q2/q3| = |G23| ω / √((J22 ω)² + K_v²),
   G from the plant (a payload moves G23 and J22) at the configuration the active joint holds (the
   PV law's static error against the plant's gravity, which a payload the servo does not know makes
-  7°), K_v from the servo's design on the arm it knows.
+  7°), K_v from the servo's design on the arm it knows; dry friction on the passive joint as its
+  describing function, which holds the joint still when the coupling torque is at most 4F/π.
 """
 from __future__ import annotations
 
@@ -134,18 +135,31 @@ def held_configuration(servo_arm, plant_arm, q: np.ndarray, joint: int) -> np.nd
 
 
 def predicted_coupling_ratio(servo_arm, plant_arm, q: np.ndarray, active: int, passive: int,
-                             frequency_hz: float) -> float:
+                             frequency_hz: float, amplitude_rad: float) -> float:
     """Passive/active amplitude ratio of a coupling run (module docstring), dimensionless, about the
     configuration the PV-driven active joint holds (``held_configuration``: a payload the servo does
-    not know sags it, which moves G23 where cos(α3 − α2) is near its zero)."""
+    not know sags it, which moves G23 where cos(α3 − α2) is near its zero), for the active joint's
+    sine of ``amplitude_rad`` (rad). Dry friction F on the passive joint (the plant's
+    ``coulomb_friction_nm``) enters as its describing function, a damping 4F/(π u) at the velocity
+    amplitude u: (J22 ω u)² + (K_v u + 4F/π)² = T², T = |G23| A ω² the coupling torque's amplitude;
+    a joint whose T is at most 4F/π is held still (0)."""
     from ddarm_control.params import Mode
+    if not (math.isfinite(amplitude_rad) and amplitude_rad > 0.0):
+        raise ValueError(f"the active joint's amplitude must be a positive finite angle (rad), got {amplitude_rad}")
     q = held_configuration(servo_arm, plant_arm, q, active)
     servo = _servo(servo_arm, servo_arm.joint_names[passive])
     servo.set_configuration(q)
     kv = servo.torque_gains_nm(Mode.POSITION)[1]
     g = plant_arm.inertia_matrix(q)
     w = 2.0 * math.pi * frequency_hz
-    return abs(g[passive, active]) * w / math.hypot(g[passive, passive] * w, kv)
+    torque = abs(g[passive, active]) * amplitude_rad * w * w
+    friction = 4.0 * plant_arm.params.joints[passive].coulomb_friction_nm / math.pi
+    if torque <= friction:
+        return 0.0
+    inertia = g[passive, passive] * w
+    a = inertia * inertia + kv * kv
+    velocity = (-kv * friction + math.sqrt(a * torque * torque - (inertia * friction) ** 2)) / a
+    return velocity / (w * amplitude_rad)
 
 
 def _is_db(row: str) -> bool:
@@ -210,8 +224,9 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
                 after = predicted_stiffness_n_per_mm(servo_arm, q, reach, force)
             elif _is_db(row):
                 frequency = float(experiment.commander["frequency_hz"])
-                before = predicted_coupling_ratio(reference, reference, q, 2, 1, frequency)
-                after = predicted_coupling_ratio(servo_arm, plant_arm, q, 2, 1, frequency)
+                amplitude = float(experiment.commander["amplitude"][2])
+                before = predicted_coupling_ratio(reference, reference, q, 2, 1, frequency, amplitude)
+                after = predicted_coupling_ratio(servo_arm, plant_arm, q, 2, 1, frequency, amplitude)
             else:
                 amplitude = float(experiment.commander["amplitude"][0])
                 before = predicted_bandwidth_hz(reference, reference, q, amplitude)
@@ -221,7 +236,9 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
                      "unperturbed": base_row, "perturbed": result.rows[row],
                      "measured_ratio": _ratio(row, result.rows[row], base_row),
                      "predicted_unperturbed": before, "predicted_perturbed": after,
-                     "predicted_ratio": after / before, "run": str(result.run_dir)}
+                     # a model that holds the unperturbed joint still predicts no ratio
+                     "predicted_ratio": after / before if before > 0.0 else math.nan,
+                     "run": str(result.run_dir)}
             if _is_db(row):
                 entry["true_ratio"] = _ratio(row, _true_coupling_db(result), _true_coupling_db(unperturbed[name]))
             results.append(entry)
