@@ -179,6 +179,24 @@ def _true_coupling_db(result) -> float:
 
 
 # ---------------------------------------------------------------- runs
+COUPLING_ACTIVE, COUPLING_PASSIVE = 2, 1
+"""Joint indices of the coupling experiments: joint 3 (motor 2) drives, joint 2 (motor 1) is passive."""
+
+
+def _predicted(name: str, row: str, experiment, servo_arm, plant_arm, reference) -> float:
+    """The design model's value of ``experiment``'s row on ``plant_arm`` servoed as ``servo_arm``
+    (the stiffness test's reach taken on ``reference``: a payload or a motor swap leaves the geometry)."""
+    q = np.radians(experiment.sim["initial_positions_deg"])
+    if name == "stiffness_base":
+        reach = float(np.hypot(*reference.tip_position(q)[:2]))
+        return predicted_stiffness_n_per_mm(servo_arm, q, reach, float(np.linalg.norm(experiment.sim["tip_force_n"])))
+    if _is_db(row):
+        return predicted_coupling_ratio(servo_arm, plant_arm, q, COUPLING_ACTIVE, COUPLING_PASSIVE,
+                                        float(experiment.commander["frequency_hz"]),
+                                        float(experiment.commander["amplitude"][COUPLING_ACTIVE]))
+    return predicted_bandwidth_hz(servo_arm, plant_arm, q, float(experiment.commander["amplitude"][0]))
+
+
 def perturbed_set(base: dict[str, Any], p: Perturbation) -> dict[str, Any]:
     data = copy.deepcopy(base)
     data["name"] = f"{base['name']}_{p.name}"
@@ -202,6 +220,8 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
     reference = load_arm(arm)
     experiments = {name: load_experiment(name) for name in EXPERIMENTS}
     unperturbed: dict[str, Any] = {}
+    predicted = {name: _predicted(name, row, experiments[name], reference, reference, reference)
+                 for name, row in EXPERIMENTS.items()}
     results = []
     for name, row in EXPERIMENTS.items():
         experiment = experiments[name]
@@ -216,21 +236,7 @@ def run(arm: str, out_root: Path, short: bool, composed: bool,
             experiment = experiments[name]
             sim = {**experiment.sim, "arm": str(path), "payload_kg": p.payload_kg}
             result = run_experiment(replace(experiment, sim=sim), out_root, short=short, composed=composed)
-            q = np.radians(experiment.sim["initial_positions_deg"])
-            if name == "stiffness_base":
-                reach = float(np.hypot(*reference.tip_position(q)[:2]))
-                force = float(np.linalg.norm(experiment.sim["tip_force_n"]))
-                before = predicted_stiffness_n_per_mm(reference, q, reach, force)
-                after = predicted_stiffness_n_per_mm(servo_arm, q, reach, force)
-            elif _is_db(row):
-                frequency = float(experiment.commander["frequency_hz"])
-                amplitude = float(experiment.commander["amplitude"][2])
-                before = predicted_coupling_ratio(reference, reference, q, 2, 1, frequency, amplitude)
-                after = predicted_coupling_ratio(servo_arm, plant_arm, q, 2, 1, frequency, amplitude)
-            else:
-                amplitude = float(experiment.commander["amplitude"][0])
-                before = predicted_bandwidth_hz(reference, reference, q, amplitude)
-                after = predicted_bandwidth_hz(servo_arm, plant_arm, q, amplitude)
+            before, after = predicted[name], _predicted(name, row, experiment, servo_arm, plant_arm, reference)
             base_row = unperturbed[name].rows[row]
             entry = {"perturbation": p.name, "description": p.description, "experiment": name, "row": row,
                      "unperturbed": base_row, "perturbed": result.rows[row],

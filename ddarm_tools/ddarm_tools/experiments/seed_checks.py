@@ -48,10 +48,15 @@ class SlewBandwidthCheck:
         return 1.0 / math.sqrt(self.ratio)
 
 
+def minus_3_db_acceleration(bandwidth_hz: float, amplitude_rad: float) -> float:
+    """Peak acceleration (rad/s²) of the output sine at a bandwidth test's -3 dB point, for a
+    reference sine of ``amplitude_rad`` (rad)."""
+    return MINUS_3_DB * amplitude_rad * (2 * math.pi * bandwidth_hz) ** 2
+
+
 def slew_against_bandwidth(tip_acceleration_m_s2: float, reach_m: float, bandwidth_hz: float,
                            amplitude_rad: float) -> SlewBandwidthCheck:
-    return SlewBandwidthCheck(tip_acceleration_m_s2 / reach_m,
-                              MINUS_3_DB * amplitude_rad * (2 * math.pi * bandwidth_hz) ** 2)
+    return SlewBandwidthCheck(tip_acceleration_m_s2 / reach_m, minus_3_db_acceleration(bandwidth_hz, amplitude_rad))
 
 
 @dataclass(frozen=True)
@@ -70,7 +75,7 @@ class InertiaBound:
 def inertia_bound(joint: str, motor: str, peak_torque_nm: float, bandwidth_hz: float, amplitude_rad: float,
                   arm_inertia_kg_m2: float) -> InertiaBound:
     return InertiaBound(joint, motor, peak_torque_nm, bandwidth_hz, amplitude_rad,
-                        peak_torque_nm / (MINUS_3_DB * amplitude_rad * (2 * math.pi * bandwidth_hz) ** 2),
+                        peak_torque_nm / minus_3_db_acceleration(bandwidth_hz, amplitude_rad),
                         arm_inertia_kg_m2)
 
 
