@@ -3,8 +3,10 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 from ddarm_description import load_arm
+from ddarm_description.paths import config_dir
 from ddarm_tools.experiments import seed_checks
 from ddarm_tools.experiments.reproduce import build_table
 
@@ -50,10 +52,42 @@ def test_the_coupling_law_is_the_arm_models_g23_over_g22():
     assert check.thesis_fast_minus_slow_db == (17.0, 17.0, 14.0, 20.0)
 
 
+def test_one_mass_offset_in_a_general_direction_gives_table_7_2s_shape_with_configuration(tmp_path):
+    """G23 = c23 cos Δ + s23 sin Δ of one offset passes zero at one Δ. Against rows made from such a
+    law (zero at -118°, a level per frequency) the search finds that zero to its grid step and a worst
+    row of 0 dB; against the thesis's rows it finds a zero between the 110° and 130° configurations with
+    every row within ±2.5 dB (the along-axis law alone misses by 19 dB), and the arm model's G23 of
+    the offset found follows the check's law."""
+    relative = [-95.0, -110.0, -130.0, -140.0]
+    law = 20 * np.log10(np.abs(np.sin(np.radians(np.array(relative) + 118.0))))
+    made = seed_checks.coupling_trend(relative, {"0.5 Hz": list(law - 50.0), "5 Hz": list(law - 30.0)})
+    assert made.offset_zero_deg == pytest.approx(-118.0, abs=0.05) and made.offset_worst_db < 1e-6
+    thesis = seed_checks.coupling_trend(relative, {"0.5 Hz": [-48, -57, -53, -52], "5 Hz": [-31, -40, -39, -32]})
+    assert -130.0 < thesis.offset_zero_deg < -110.0 and thesis.offset_worst_db < 2.5
+    assert thesis.offset_change_db[0] == 0.0 and thesis.offset_change_db[1] < -6.0
+    # the check's law is the arm's: an offset (n6, g6) on the forearm with G23 = 0 at the zero found
+    zero = np.radians(thesis.offset_zero_deg)
+    base = yaml.safe_load((config_dir() / "mit_3dof.yaml").read_text())
+    base["links"]["link6"].update(com_normal_m=0.03, com_m=float(0.03 * np.tan(zero)))   # g6 cos = n6 sin
+    path = tmp_path / "offset.yaml"
+    path.write_text(yaml.safe_dump(base))
+    arm = load_arm(path)
+    g23 = np.array([abs(arm.inertia_matrix(np.radians([0.0, 90.0, 90.0 + d]))[1, 2]) for d in relative])
+    np.testing.assert_allclose(20 * np.log10(g23 / g23[0]), thesis.offset_change_db, atol=1e-6)
+
+
+def test_a_zero_on_a_configuration_is_never_the_offset_chosen():
+    """A zero on a configuration (a -inf dB law) is skipped, not chosen, and the result stays finite."""
+    check = seed_checks.coupling_trend([-90.0, -120.0], {"0.5 Hz": [-50.0, -60.0], "5 Hz": [-30.0, -40.0]},
+                                       zero_step_deg=30.0)
+    assert np.isfinite(check.offset_worst_db) and check.offset_zero_deg not in (-90.0, -120.0)
+
+
 def test_the_report_carries_the_checks(tmp_path):
     build_table({"yt.km": 2.3}, {}, tmp_path)
     text = (tmp_path / "thesis.md").read_text()
-    assert "3.18× as much" in text and "| -140° | +18.9 | -4.0 | -1.0 | +20.0 |" in text
+    assert "3.18× as much" in text and "| -140° | +18.9 | -0.2 | -4.0 | -1.0 | +20.0 |" in text
+    assert "with its zero at -117.8° it puts every row within ±2.0 dB" in text
     assert "give the delay and the bandwidth within ±10 %; the longest settling among them is" in text
     # the inertia bounds: the identified arm's own G22 at the joint-2 bandwidth configuration, beside
     # the bound from Table 7-I's 230 Nm and the thesis's 3.1 Hz at ±45°

@@ -12,7 +12,10 @@ the experiments run at; none depends on the arm's masses, which the thesis does 
   balance error makes c23 ≠ 0); with the passive joint held only against gravity, H22 q̈2 = -H23 q̈3,
   so the passive/active ratio is |G23| / G22: it scales with |cos(α3 - α2)| and does not depend on
   the frequency. The thesis's rows are compared with both predictions: the change from the 95°
-  to the 140° configuration, and the change from 0.5 to 5 Hz.
+  to the 140° configuration, and the change from 0.5 to 5 Hz. A mass offset in any direction of the
+  link's plane adds s23 sin(α3 - α2), so G23 = R cos(α3 - α2 - φ), which passes zero at one
+  configuration: the zero that puts every row nearest the thesis's (one level per frequency, worst
+  row minimised) says whether one such offset can give the table's shape with configuration.
 - **Bandwidth at about 90° span against the drives' peak torques (Table 7-I).** The -3 dB output
   sine needs J 10^(-3/20) A (2π f)² of torque, so a joint whose drive gives at most τ_peak reaches
   the thesis's f only if J ≤ τ_peak / (10^(-3/20) A (2π f)²): a bound on the inertias the thesis
@@ -85,16 +88,37 @@ class CouplingTrendCheck:
     predicted_change_db: tuple[float, ...]      # 20 log |cos Δ| relative to the first configuration
     thesis_change_db: dict[str, tuple[float, ...]]  # per frequency, relative to the first configuration
     thesis_fast_minus_slow_db: tuple[float, ...]    # 5 Hz row minus 0.5 Hz row, per configuration
+    offset_zero_deg: float                      # α3 - α2 where G23 = R cos(α3 - α2 - φ) of the best offset is 0
+    offset_change_db: tuple[float, ...]         # that G23's 20 log |G23| relative to the first configuration
+    offset_worst_db: float                      # its worst row against the thesis's, one level per frequency
 
 
-def coupling_trend(relative_angles_deg: list[float], thesis_db: dict[str, list[float]]) -> CouplingTrendCheck:
-    """``thesis_db`` maps "0.5 Hz" and "5 Hz" to the rows at each configuration, in order."""
-    law = np.abs(np.cos(np.radians(relative_angles_deg)))
+def _worst_row_db(law_db: np.ndarray, rows_db: np.ndarray) -> np.ndarray:
+    """Per candidate law (one per row of ``law_db``): the worst |row - law - level| with the level that
+    minimises it (the middle of the residuals' range), over the rows of one frequency."""
+    residual = rows_db[None, :] - law_db
+    return (residual.max(axis=1) - residual.min(axis=1)) / 2.0
+
+
+def coupling_trend(relative_angles_deg: list[float], thesis_db: dict[str, list[float]],
+                   zero_step_deg: float = 0.05) -> CouplingTrendCheck:
+    """``thesis_db`` maps "0.5 Hz" and "5 Hz" to the rows at each configuration, in order. The offset's
+    zero is searched on a ``zero_step_deg`` grid over a half turn (G23's magnitude repeats after it)."""
+    angles = np.radians(relative_angles_deg)
+    law = np.abs(np.cos(angles))
     predicted = 20 * np.log10(law / law[0])
     change = {f: tuple(float(v - rows[0]) for v in rows) for f, rows in thesis_db.items()}
     fast_minus_slow = tuple(float(b - a) for a, b in zip(thesis_db["0.5 Hz"], thesis_db["5 Hz"]))
+    zeros_deg = np.round(np.arange(-180.0, 0.0, zero_step_deg), 9)     # the grid's own degrees, not float drift
+    zeros = np.radians(zeros_deg)
+    with np.errstate(divide="ignore", invalid="ignore"):     # a zero on a configuration: -inf, never chosen
+        offset_db = 20 * np.log10(np.abs(np.sin(angles[None, :] - zeros[:, None])))
+        worst = np.max([_worst_row_db(offset_db, np.asarray(rows, dtype=float)) for rows in thesis_db.values()],
+                       axis=0)
+    best = int(np.nanargmin(np.where(np.isfinite(worst), worst, np.nan)))
     return CouplingTrendCheck(tuple(relative_angles_deg), tuple(float(p) for p in predicted), change,
-                              fast_minus_slow)
+                              fast_minus_slow, float(zeros_deg[best]),
+                              tuple(float(v - offset_db[best, 0]) for v in offset_db[best]), float(worst[best]))
 
 
 @dataclass(frozen=True)
@@ -308,22 +332,26 @@ def markdown(slew: SlewBandwidthCheck, trend: CouplingTrendCheck, torque: Torque
              f"**Table 7-II (motor 2 → motor 1) against the coupling law (6.1)** ({trend_inputs}). A balance "
              "error gives G23 = c23 cos(α3 − α2): a passive/active ratio that follows |cos(α3 − α2)| and does "
              "not depend on the frequency.", "",
-             "| α3 − α2 | (6.1) predicts (dB, vs the first) | thesis 0.5 Hz (dB, vs the first) | "
-             "thesis 5 Hz (dB, vs the first) | thesis 5 Hz − 0.5 Hz (dB) |", "|---|---|---|---|---|"]
+             "| α3 − α2 | (6.1) predicts (dB, vs the first) | an offset with G23 = 0 at "
+             f"{trend.offset_zero_deg:.1f}° (dB, vs the first) | thesis 0.5 Hz (dB, vs the first) | "
+             "thesis 5 Hz (dB, vs the first) | thesis 5 Hz − 0.5 Hz (dB) |", "|---|---|---|---|---|---|"]
     for i, angle in enumerate(trend.configurations_deg):
         slow, fast = trend.thesis_change_db["0.5 Hz"][i], trend.thesis_change_db["5 Hz"][i]
-        lines.append(f"| {angle:g}° | {trend.predicted_change_db[i]:+.1f} | {slow:+.1f} | {fast:+.1f} | "
-                     f"{trend.thesis_fast_minus_slow_db[i]:+.1f} |")
+        lines.append(f"| {angle:g}° | {trend.predicted_change_db[i]:+.1f} | {trend.offset_change_db[i]:+.1f} | "
+                     f"{slow:+.1f} | {fast:+.1f} | {trend.thesis_fast_minus_slow_db[i]:+.1f} |")
     lines += ["", "The thesis's coupling neither grows with |cos(α3 − α2)| nor stays flat with frequency: "
               f"(6.1) predicts {trend.predicted_change_db[-1]:+.1f} dB from the first to the last configuration "
               f"where the thesis shows {trend.thesis_change_db['0.5 Hz'][-1]:+.1f} / "
               f"{trend.thesis_change_db['5 Hz'][-1]:+.1f} dB, and 0 dB from 0.5 to 5 Hz where it shows "
               f"{min(trend.thesis_fast_minus_slow_db):+.0f} to {max(trend.thesis_fast_minus_slow_db):+.0f} dB. "
               "So (6.1)'s balance error, along the links' axes, cannot produce Table 7-II. A mass centre off "
-              "its link's axis adds s23 sin(α3 − α2), largest near the first configuration, and a passive "
+              "its link's axis adds s23 sin(α3 − α2), and one mass offset in any direction of the plane gives "
+              "G23 = R cos(α3 − α2 − φ), zero at one configuration: with its zero at "
+              f"{trend.offset_zero_deg:.1f}° it puts every row within ±{trend.offset_worst_db:.1f} dB of the "
+              "thesis's (one level per frequency), the dip at the second configuration included. A passive "
               "joint damped by a velocity loop reads an inertial coupling rising with frequency below the "
-              "loop's crossover: the identified arm has both (docs/IDENTIFICATION.md). What neither gives is "
-              "the thesis's dip at the second configuration."]
+              "loop's crossover: the identified arm has both, its offset's direction fixed by the 110° 5 Hz "
+              "row (docs/IDENTIFICATION.md)."]
     by_settling = torque.closest("settling_time_s", torque.settling_s)
     by_delay = torque.closest("delay_time_s", torque.delay_s)
     lines += ["", f"**The torque loop's figures** ({1e3 * torque.delay_s:g} ms delay, {1e3 * torque.settling_s:g} ms "
