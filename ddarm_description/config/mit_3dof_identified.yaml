@@ -11,7 +11,7 @@ shoulder_height_m: 0.5
 gravity_m_s2: 9.81
 joints:
   joint1: {lower_deg: -170.0, upper_deg: 170.0, motor: bl35, motor_height_m: 0.05}
-  joint2: {lower_deg: 20.0, upper_deg: 160.0, motor: bl25, motor_lateral_m: -0.22, coulomb_friction_nm: 0.018312}
+  joint2: {lower_deg: 20.0, upper_deg: 160.0, motor: bl25, motor_lateral_m: -0.22, coulomb_friction_nm: 0.022165}
   joint3: {lower_deg: -80.0, upper_deg: 60.0, motor: bl25, motor_lateral_m: 0.3}
 relative_limits_deg: [-150.0, -30.0]
 links:
@@ -52,27 +52,27 @@ links:
     role: forearm
     length_m: 0.6
     mass_kg: 6.0
-    com_m: 0.0
+    com_m: 0.056118
     lateral_m: -0.03125
     inertia_kg_m2: [0.03, 0.65, 0.63]
-    com_normal_m: 0.025507
+    com_normal_m: 0.031325
 servo_design:
-  joint1: {pv_speed_factor: 0.142526, pv_velocity_feedforward: false, pva_pole_ratio_factor: 0.672469, torque_loop_gain_factor: 0.261619,
+  joint1: {pv_speed_factor: 0.142526, pv_velocity_feedforward: false, pva_pole_ratio_factor: 0.660914, torque_loop_gain_factor: 0.261619,
     torque_feedforward: false, torque_integral_time_factor: 0.327467}
-  joint2: {pv_speed_factor: 0.142526, pv_velocity_feedforward: false, pva_pole_ratio_factor: 1.086794, torque_loop_gain_factor: 0.261619,
+  joint2: {pv_speed_factor: 0.142526, pv_velocity_feedforward: false, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.261619,
     torque_feedforward: false, torque_integral_time_factor: 0.327467}
-  joint3: {pv_speed_factor: 0.142526, pv_velocity_feedforward: false, pva_pole_ratio_factor: 1.086794, torque_loop_gain_factor: 0.261619,
+  joint3: {pv_speed_factor: 0.142526, pv_velocity_feedforward: false, pva_pole_ratio_factor: 1.077284, torque_loop_gain_factor: 0.261619,
     torque_feedforward: false, torque_integral_time_factor: 0.327467}
 catalogue_overrides:
   motors:
     bl25:
       torque_ripple:
-      - {per_revolution: 18, amplitude: 0.065744, phase_rad: 0.3}
-      - {per_revolution: 36, amplitude: 0.049308, phase_rad: 1.7}
+      - {per_revolution: 18, amplitude: 0.062992, phase_rad: 0.3}
+      - {per_revolution: 36, amplitude: 0.047244, phase_rad: 1.7}
   sensors: {isolation_gain_v_per_v: 113.69781}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-22T13:01:49Z'
+  fitted_at: '2026-12-22T15:11:05Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   tolerance_db: 0.5
@@ -101,25 +101,24 @@ provenance:
       row: yt.stiffness.base
       experiment: stiffness_base
       thesis: 300.0
-      measured: 299.5741
-      value: 0.672469
-      residual_pct: -0.142
+      measured: 299.935299
+      value: 0.660914
+      residual_pct: -0.022
       converged: true
       runs:
-      - {value: 1.0, measured: 986.518738}
-      - {value: 0.672469, measured: 299.5741}
+      - {value: 0.672469, measured: 316.011863}
+      - {value: 0.660914, measured: 299.935299}
     pva_arm:
       sets: 'servo_design.joint2/joint3.pva_pole_ratio_factor: joints 2-3''s PVA triple pole'
       row: yt.stiffness.other
       experiment: stiffness_arm
       thesis: 416.0
-      measured: 416.327578
-      value: 1.086794
-      residual_pct: 0.079
+      measured: 417.172597
+      value: 1.077284
+      residual_pct: 0.282
       converged: true
       runs:
-      - {value: 1.077284, measured: 405.174335}
-      - {value: 1.086794, measured: 416.327578}
+      - {value: 1.077284, measured: 417.172597}
     torque_gain:
       sets: 'servo_design.<every joint>.torque_loop_gain_factor with torque_feedforward false: the torque PI''s
         gain, acting alone (with the demand fed forward the step is the current loop''s whatever the gain: 1.15
@@ -127,13 +126,12 @@ provenance:
       row: yt.torque.delay
       experiment: torque_step
       thesis: 6.0
-      measured: 5.99871
+      measured: 5.998716
       value: 0.261619
       residual_pct: -0.021
       converged: true
       runs:
-      - {value: 0.260122, measured: 6.114321}
-      - {value: 0.261619, measured: 5.99871}
+      - {value: 0.261619, measured: 5.998716}
       fitted_with: [torque_integral]
     torque_integral:
       sets: 'servo_design.<every joint>.torque_integral_time_factor: the torque PI''s integral time, τ x factor
@@ -141,39 +139,37 @@ provenance:
       row: yt.torque.bandwidth
       experiment: torque_bandwidth
       thesis: 30.0
-      measured: 30.036154
+      measured: 30.035749
       value: 0.327467
-      residual_pct: 0.121
+      residual_pct: 0.119
       converged: true
       runs:
-      - {value: 0.33367, measured: 29.109481}
-      - {value: 0.327467, measured: 30.036154}
+      - {value: 0.327467, measured: 30.035749}
       fitted_with: [torque_gain]
     ripple:
       sets: 'catalogue_overrides.motors.bl25.torque_ripple: every Kt(θ) harmonic''s amplitude times the factor'
       row: yt.ripple.raw
       experiment: torque_ripple
       thesis: 10.0
-      measured: 10.032409
-      value: 1.643603
-      residual_pct: 0.324
+      measured: 9.970064
+      value: 1.574809
+      residual_pct: -0.299
       converged: true
       runs:
-      - {value: 1.0, measured: 6.266973}
-      - {value: 1.595667, measured: 9.725481}
-      - {value: 1.643603, measured: 10.032409}
+      - {value: 1.643603, measured: 10.43684}
+      - {value: 1.574809, measured: 9.970064}
     adc_gain:
       sets: 'catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator''s ADC path gain times the factor
         (the servo''s own current signal, the amplifier''s K_i feedback, is not this path)'
       row: yt.cal.cw
       experiment: torque_calibration
       thesis: 0.223
-      measured: 0.223033
+      measured: 0.223066
       value: 3.789927
-      residual_pct: 0.015
+      residual_pct: 0.029
       converged: true
       runs:
-      - {value: 3.789927, measured: 0.223033}
+      - {value: 3.789927, measured: 0.223066}
     upper_arm_balance:
       sets: 'links.<upper_arm>.com_m (m, g2): the upper arm''s mass centre along its axis, which breaks (6.4)''s
         c12 = m2 y2 g2 - m4 y4 g4 + m5 y5 g5 + m6 y6 l2 and couples joint 2 to the base as c12 sin α2; the rows
@@ -199,37 +195,76 @@ provenance:
         yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -60.732578}
         yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -48.818182}
     forearm_balance:
-      sets: 'links.<forearm>.com_normal_m (m): the forearm''s mass centre across its axis, which couples joints
-        2 and 3 as -m6 l2 n6 sin(α3 - α2), largest near the 95° configuration where (6.1)''s along-axis term vanishes;
-        the passive joint in its velocity loop (the coupling experiments)'
+      sets: 'links.<forearm>.com_normal_m (m, n6): the forearm''s mass centre across its axis, which couples joints
+        2 and 3 as s23 sin(α3 - α2), s23 = -m6 l2 n6, largest near the 95° configuration; the passive joint in its
+        velocity loop (the coupling experiments)'
       row: yt.t72.m2m1.95.5hz
       experiment: coupling_m2m1_95_5hz
       thesis: -31.0
-      measured: -30.896858
-      value: 0.025507
-      residual_pct: 1.195
+      measured: -31.285429
+      value: 0.031325
+      residual_pct: -3.233
       converged: true
       runs:
-      - {value: 0.014, measured: -35.909876}
-      - {value: 0.024639, measured: -31.457432}
-      - {value: 0.025507, measured: -30.896858}
-      residual_db: 0.103
-      fitted_with: [joint2_friction]
+      - {value: 0.0305, measured: -31.884693}
+      - {value: 0.033494, measured: -30.724854}
+      - {value: 0.032817, measured: -31.269622}
+      - {value: 0.0326, measured: -30.724854}
+      - {value: 0.024853, measured: -33.255157}
+      - {value: 0.034075, measured: -30.709047}
+      - {value: 0.02983, measured: -31.900471}
+      - {value: 0.031899, measured: -30.740632}
+      - {value: 0.031494, measured: -31.285429}
+      - {value: 0.031325, measured: -31.285429}
+      residual_db: -0.285
+      fitted_with: [forearm_balance_along, joint2_friction]
+    forearm_balance_along:
+      sets: 'links.<forearm>.com_m (m, g6): the forearm''s mass centre along its axis, (6.1)''s c23 = m6 l2 g6 ((6.3)
+        broken). With n6 it is one mass offset whose direction sets where G23 = c23 cos(α3 - α2) + s23 sin(α3 -
+        α2) passes zero: the 110° 5 Hz row, 9 dB below the 95° one in the thesis, fixes it, which the 95° rows alone
+        cannot'
+      row: yt.t72.m2m1.110.5hz
+      experiment: coupling_m2m1_110_5hz
+      thesis: -40.0
+      measured: -40.014464
+      value: 0.056118
+      residual_pct: -0.166
+      converged: true
+      runs:
+      - {value: 0.0575, measured: -41.598089}
+      - {value: 0.060604, measured: -38.675529}
+      - {value: 0.063236, measured: -40.028905}
+      - {value: 0.059069, measured: -38.675529}
+      - {value: 0.045599, measured: -43.53629}
+      - {value: 0.069133, measured: -41.61253}
+      - {value: 0.050648, measured: -40.014464}
+      - {value: 0.05623, measured: -38.689969}
+      - {value: 0.059877, measured: -41.598089}
+      - {value: 0.056118, measured: -40.014464}
+      residual_db: -0.014
+      fitted_with: [forearm_balance, joint2_friction]
     joint2_friction:
       sets: 'joints.joint2.coulomb_friction_nm (Nm): dry friction on the passive joint of those rows. At 0.5 Hz
-        the coupling torque, |G23| A ω², is 0.06 Nm, so a few hundredths of a Nm stick the joint for part of each
-        cycle; at 5 Hz it is 100 times larger and the friction barely shows. The rows'' spread (5 Hz over 0.5 Hz)
-        fixes the friction, their level the balance'
+        the coupling torque, |G23| A ω², is 0.065 Nm at 95°, so a few hundredths of a Nm stick the joint for part
+        of each cycle; at 5 Hz it is 100 times larger and the friction barely shows. The 95° rows'' spread (5 Hz
+        over 0.5 Hz) fixes the friction, their level the offset'
       row: yt.t72.m2m1.95.0p5hz
       experiment: coupling_m2m1_95_0p5hz
       thesis: -48.0
-      measured: -48.399115
-      value: 0.018312
-      residual_pct: -4.491
+      measured: -48.4403
+      value: 0.022165
+      residual_pct: -4.943
       converged: true
       runs:
-      - {value: 0.01, measured: -52.460849}
-      - {value: 0.03, measured: -52.481515}
-      - {value: 0.018312, measured: -48.399115}
-      residual_db: -0.399
-      fitted_with: [forearm_balance]
+      - {value: 0.03, measured: -49.604247}
+      - {value: 0.031163, measured: -47.425463}
+      - {value: 0.031345, measured: -47.425463}
+      - {value: 0.026107, measured: -47.421357}
+      - {value: 0.008702, measured: -47.400799}
+      - {value: 0.026107, measured: -47.429567}
+      - {value: 0.015599, measured: -47.41314}
+      - {value: 0.020716, measured: -47.421357}
+      - {value: 0.023174, measured: -47.417249}
+      - {value: 0.022165, measured: -48.4403}
+      residual_db: -0.44
+      fitted_with: [forearm_balance, forearm_balance_along]

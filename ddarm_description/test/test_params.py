@@ -227,7 +227,7 @@ def test_a_bad_servo_design_factor_is_refused_at_load(tmp_path, mit_data, design
 def test_the_identified_set_is_the_ideal_arm_with_only_fitted_values_changed():
     """mit_3dof_identified differs from mit_3dof only where `identify` writes (servo_design,
     catalogue_overrides, provenance, name, description, the two balance errors it fits, the
-    forearm's mass centre across its axis and the upper arm's along it, and joint 2's dry friction);
+    forearm's mass centre across and along its axis and the upper arm's along it, and joint 2's dry friction);
     the rest of its mechanism is the ideal one, and each fitted field is the value its provenance
     records."""
     import copy
@@ -236,6 +236,7 @@ def test_the_identified_set_is_the_ideal_arm_with_only_fitted_values_changed():
     fitted = {"servo_design", "catalogue_overrides", "provenance", "name", "description"}
     record = identified["provenance"]["unknowns"]
     fitted_fields = {("links", "link6", "com_normal_m"): "forearm_balance",
+                     ("links", "link6", "com_m"): "forearm_balance_along",
                      ("links", "link2", "com_m"): "upper_arm_balance",
                      ("joints", "joint2", "coulomb_friction_nm"): "joint2_friction"}
     mechanism = copy.deepcopy(identified)

@@ -7,14 +7,14 @@ yt.step.delay.pv: >-
   zeta 0.5 kept ('fairly slow and poor in damping'), fixes this row. At the rule (the design-rule
   arm beside) the 0.05 rad step is current-limited and both laws have about 29 ms.
 yt.stiffness.base: >-
-  Fitted: the base's PVA triple pole at 0.672 of the rule's (Kp = x^3 J / tau^2), at 0.75 m reach
+  Fitted: the base's PVA triple pole at 0.661 of the rule's (Kp = x^3 J / tau^2), at 0.75 m reach
   (the thesis does not say at which reach it measured). The rule gave 986 N/mm.
 yt.stiffness.other: >-
-  Fitted: joints 2-3's PVA triple pole at 1.087 of the rule's, in a second identify pass on the
-  finished set (--base the identified set): the Kt(theta) ripple fitted after it had moved the
-  delivered torque at the held angle, and the first pass's 1.077 read 405.2 N/mm on the finished set.
+  Fitted: joints 2-3's PVA triple pole at 1.077 of the rule's, confirmed in one run on the finished
+  set (--base the identified set), after the Kt(theta) ripple and the forearm's mass offset fitted
+  later had moved the delivered torque and the gravity load at the held angle.
 yt.tip.accel: >-
-  Measured as fig. 7-6 does, the slope of the speed ramp (20-80 % of the peak speed): 62.7 m/s^2,
+  Measured as fig. 7-6 does, the slope of the speed ramp (20-80 % of the peak speed): 62.6 m/s^2,
   the trapezoid's own acceleration, 83.7 rad/s^2 at 0.75 m (62.8 m/s^2), which a stated rule sets
   to half the peak-torque acceleration 660 Nm / h11. The thesis's 52 m/s^2 (69.3 rad/s^2 at 0.75
   m) is a slower profile or a larger h11: the slew ran below the drive's limit (the report's
@@ -25,10 +25,10 @@ yt.bw.base: >-
   Validation of the PV fit at about 90 degrees span (a 0.785 rad chirp), the law feeding back
   position and velocity only (docs/IDENTIFICATION.md). The fitted loop alone (linear, design model)
   has its -3 dB point at 3.06 Hz, and a 0.05 rad chirp read 2.88 Hz. At 90 degrees span the base
-  is torque-limited: a sine at the measured -3 dB point, 2.965 Hz, would need 692 Nm at a peak speed
-  of 10.3 rad/s (h11 = 3.59 kg m^2 here), above the bl35's 603 Nm at rest and its 411 Nm at 10 rad/s
+  is torque-limited: a sine at the measured -3 dB point, 2.951 Hz, would need 690 Nm at a peak speed
+  of 10.3 rad/s (h11 = 3.61 kg m^2 here), above the bl35's 603 Nm at rest and its 411 Nm at 10 rad/s
   (docs/DRIVE_MODEL.md): the drive saturates over part of each cycle, and the -3 dB reading of such
-  a response is not a sine's. The thesis's 3.17 Hz would need 791 Nm as a sine. With the
+  a response is not a sine's. The thesis's 3.17 Hz would need 797 Nm as a sine. With the
   reference's velocity fed forward (the rule's law, until 2026-12-22) this row read 2.695 Hz.
 yt.cal.cw: >-
   Fitted: the estimator's ADC path gain (shunt x isolation amplifier) at 1.137 V/A, 3.79 times the
@@ -44,53 +44,61 @@ yt.cal.ccw: >-
   fitted"). Without it our chain shows the asymmetry only with isolation offsets left in the
   currents, which the calibration removes (docs/TORQUE_ESTIMATOR.md §4).
 yt.ripple.raw: >-
-  Fitted: the bl25's Kt(theta) harmonics at 1.643 times the catalogue's chosen 4 % + 3 % (6.6 % pole
-  + 4.9 % slot).
+  Fitted: the bl25's Kt(theta) harmonics at 1.575 times the catalogue's chosen 4 % + 3 % (6.3 % pole
+  + 4.7 % slot).
 yt.ripple.corrected: >-
   Beats the thesis as intended: the calibration fits the same harmonic orders the simulated motor
   has, so what is left is noise and quantisation (target was <= ±2 %). The row is the
-  angle-binned curve (0.5° bins, which average the noise); single samples stay within ±0.89 %.
+  angle-binned curve (0.5° bins, which average the noise); single samples stay within ±0.28 %.
 yt.coupling.worst: >-
   The worst of the identified arm's Table 7-II rows is the 95° motor 2 → motor 1 row at 5 Hz, a fit
   row, inside the thesis's envelope. On the ideal arm (the table beside) the passive axes barely
   move: read as the thesis did, its rows are the resolver's floor (about −60 dB of the drive).
 # Table 7-II rows: the same model choice (the decoupled arm)
 yt.t72.m2m1.95.0p5hz: >-
-  Fitted with the 5 Hz row (one coupled fit, docs/IDENTIFICATION.md): the forearm's mass centre
-  25.5 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest near 95°, where (6.1)'s
-  along-axis term vanishes) sets both rows' level; 0.018 Nm of dry friction on joint 2 sticks the
-  passive joint for part of each 0.5 Hz cycle, where the coupling torque is about 0.065 Nm, and
-  barely shows at 5 Hz, so it sets the rows' spread. Read as the thesis did (peak to peak of the
-  resolver angles); joint 2 passive in its servo's velocity loop with the gravity feed-forward, the
-  reading of 'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend.
+  Fitted with the 110° 5 Hz row and joint 2's friction (one coupled fit of three values,
+  docs/IDENTIFICATION.md): the forearm's mass centre 31.3 mm across its axis and 56.1 mm along it,
+  one offset of 64 mm, makes G23 = c23 cos(α3 − α2) + s23 sin(α3 − α2) a sinusoid of the
+  configuration that passes zero at −119°; the 95° rows fix its size, the 110° 5 Hz row its
+  direction. 0.022 Nm of dry friction on joint 2 sticks the passive joint for part of each 0.5 Hz
+  cycle, where the coupling torque is about 0.07 Nm, and barely shows at 5 Hz, so it sets the 95°
+  rows' spread. Read as the thesis did (peak to peak of the resolver angles); joint 2 passive in
+  its servo's velocity loop with the gravity feed-forward, the reading of 'not servoing' that
+  gives the thesis's 5 Hz-over-0.5 Hz trend.
 yt.t72.m2m1.95.5hz: >-
-  Fitted with the 5 Hz row (one coupled fit, docs/IDENTIFICATION.md): the forearm's mass centre
-  25.5 mm across its axis (G23 = −m6 l2 n6 sin(α3 − α2), largest near 95°, where (6.1)'s
-  along-axis term vanishes) sets both rows' level; 0.018 Nm of dry friction on joint 2 sticks the
-  passive joint for part of each 0.5 Hz cycle, where the coupling torque is about 0.065 Nm, and
-  barely shows at 5 Hz, so it sets the rows' spread. Read as the thesis did (peak to peak of the
-  resolver angles); joint 2 passive in its servo's velocity loop with the gravity feed-forward, the
-  reading of 'not servoing' that gives the thesis's 5 Hz-over-0.5 Hz trend.
+  Fitted with the 110° 5 Hz row and joint 2's friction (one coupled fit of three values,
+  docs/IDENTIFICATION.md): the forearm's mass centre 31.3 mm across its axis and 56.1 mm along it,
+  one offset of 64 mm, makes G23 = c23 cos(α3 − α2) + s23 sin(α3 − α2) a sinusoid of the
+  configuration that passes zero at −119°; the 95° rows fix its size, the 110° 5 Hz row its
+  direction. 0.022 Nm of dry friction on joint 2 sticks the passive joint for part of each 0.5 Hz
+  cycle, where the coupling torque is about 0.07 Nm, and barely shows at 5 Hz, so it sets the 95°
+  rows' spread. Read as the thesis did (peak to peak of the resolver angles); joint 2 passive in
+  its servo's velocity loop with the gravity feed-forward, the reading of 'not servoing' that
+  gives the thesis's 5 Hz-over-0.5 Hz trend.
 yt.t72.m2m1.110.0p5hz: >-
-  Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 1 dB of 95°,
-  where the thesis's rows are 9 dB lower and lower than at 130° and 140°; that dip is not in the
-  coupling law of any one mass offset fitted at 95° (docs/IDENTIFICATION.md).
+  Predicted from the fit of the 95° rows and the 110° 5 Hz row: near G23's zero (−119°) the
+  coupling torque at 0.5 Hz is 0.027 Nm (|G23| = 0.028 kg m²), hardly above joint 2's fitted
+  0.022 Nm of friction, which holds the joint still for most of each cycle: the row reads the
+  resolver's floor, the true angles' fundamental −70.9 dB. With the forearm's offset across its axis only (until
+  2026-12-22) this row read −50.83 dB, 6.2 dB above the thesis (docs/IDENTIFICATION.md).
 yt.t72.m2m1.110.5hz: >-
-  Predicted from the 95° fit: the off-axis forearm's sin(α3 − α2) puts 110° within 1 dB of 95°,
-  where the thesis's rows are 9 dB lower and lower than at 130° and 140°; that dip is not in the
-  coupling law of any one mass offset fitted at 95° (docs/IDENTIFICATION.md).
+  Fitted (a validation row until 2026-12-22, moved to fit after the validation results, with the
+  reason in thesis_roles.yaml): it fixes the direction of the forearm's mass offset, where G23
+  passes zero (−119°), which the 95° rows alone cannot; the offset across the axis alone put 110°
+  within 1 dB of 95° (−31.45 dB, 8.5 dB above the thesis), where the thesis's row is 9 dB lower
+  (docs/IDENTIFICATION.md).
 yt.t72.m2m1.130.0p5hz: >-
-  Predicted from the 95° fit (the off-axis forearm's sin(α3 − α2), joint 2 in its velocity loop;
-  docs/IDENTIFICATION.md).
+  Predicted from the fit of the 95° rows and the 110° 5 Hz row (the forearm's mass offset, G23
+  passing zero at −119°; joint 2 in its velocity loop with its fitted friction; docs/IDENTIFICATION.md).
 yt.t72.m2m1.130.5hz: >-
-  Predicted from the 95° fit (the off-axis forearm's sin(α3 − α2), joint 2 in its velocity loop;
-  docs/IDENTIFICATION.md).
+  Predicted from the fit of the 95° rows and the 110° 5 Hz row (the forearm's mass offset, G23
+  passing zero at −119°; joint 2 in its velocity loop with its fitted friction; docs/IDENTIFICATION.md).
 yt.t72.m2m1.140.0p5hz: >-
-  Predicted from the 95° fit (the off-axis forearm's sin(α3 − α2), joint 2 in its velocity loop;
-  docs/IDENTIFICATION.md).
+  Predicted from the fit of the 95° rows and the 110° 5 Hz row (the forearm's mass offset, G23
+  passing zero at −119°; joint 2 in its velocity loop with its fitted friction; docs/IDENTIFICATION.md).
 yt.t72.m2m1.140.5hz: >-
-  Predicted from the 95° fit (the off-axis forearm's sin(α3 − α2), joint 2 in its velocity loop;
-  docs/IDENTIFICATION.md).
+  Predicted from the fit of the 95° rows and the 110° 5 Hz row (the forearm's mass offset, G23
+  passing zero at −119°; joint 2 in its velocity loop with its fitted friction; docs/IDENTIFICATION.md).
 yt.t72.m2base.95.0p5hz: >-
   At the resolver's floor: read as the thesis did (peak to peak of the 16-bit angles) a base that
   dithers over a count or two reads about −60.4 dB of the 0.1 rad drive on any arm, the ideal one
@@ -98,19 +106,22 @@ yt.t72.m2base.95.0p5hz: >-
   2.6 dB of such a floor (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.95.5hz: >-
   Not met: the base moves a few resolver counts (the true coupling about −60 dB). At α3 = −5° the thesis's
-  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0048. A tilted
+  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0049. A tilted
   shoulder axis gives it at 2.9° but couples motor 1 to the base 2.6 times as strongly (the motor 1
   → base rows then 12-18 dB above the thesis's, measured); a principal direction off the forearm's
   or the crank's axis is bounded by their second moments to 0.011 + 0.002 kg m²
   (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.110.0p5hz: >-
-  At the resolver's floor: read as the thesis did (peak to peak of the 16-bit angles) a base that
-  dithers over a count or two reads about −60.4 dB of the 0.1 rad drive on any arm, the ideal one
-  too; the true coupling is −71 dB. The thesis's 0.5 Hz base rows (−57, −59, −59 dB) lie within
-  2.6 dB of such a floor (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
+  At the resolver's floor, and a count below it: in this run the base moved one count (96 µrad,
+  −66.4 dB of the 0.1 rad drive) where on the set before and on the ideal arm it dithered over two
+  (−60.4 dB); the true angles read −65.1 dB peak to peak, −73.8 dB at the drive's frequency. The
+  thesis's −59 dB is 2.2 counts at
+  this drive. Which count boundaries a base that barely moves crosses depends on where it rests, so
+  at the floor the row says the base moved less than the resolver shows, not how much
+  (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.110.5hz: >-
   Not met: the base moves a few resolver counts (the true coupling about −60 dB). At α3 = −5° the thesis's
-  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0048. A tilted
+  value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0049. A tilted
   shoulder axis gives it at 2.9° but couples motor 1 to the base 2.6 times as strongly (the motor 1
   → base rows then 12-18 dB above the thesis's, measured); a principal direction off the forearm's
   or the crank's axis is bounded by their second moments to 0.011 + 0.002 kg m²
@@ -137,7 +148,7 @@ yt.torque.delay: >-
   time 0.327 of the design lag. With the demand fed forward (the rule) the step follows the current
   loop whatever the gain: 1.15 ms at the rule's gain, 1.64 ms at 1/100 of it.
 yt.torque.settling: >-
-  Validation of the coupled fit: the PI that meets 6 ms and 30 Hz settles in 18.2 ms (its integral
+  Validation of the coupled fit: the PI that meets 6 ms and 30 Hz settles in 18.1 ms (its integral
   acts within a few lags, no slow tail). The thesis's 60 ms with its 6 ms delay and 30 Hz needs a
   loop with a slow tail and a dead time of about 2.5 ms (the report's check of the three figures);
   the report's scan of this PI law finds none that meets the delay and the bandwidth and settles
@@ -160,10 +171,10 @@ yt.bw.other: >-
   Validation of the PV fit (position and velocity fed back), torque-limited at about 90 degrees
   span: joint 2 (h22 = 2.09 kg m^2) at 3.1 Hz would need 439 Nm as a sine, twice what its bl25
   drive gives (209 Nm at rest, 174 Nm at 10 rad/s); at the measured 2.10 Hz it needs 202 Nm. Joint
-  3 (h33 = 0.76 kg m^2) reads 3.48 Hz, above the fitted loop's linear 3.06 Hz, where a sine would
-  need 203 Nm at 12.1 rad/s, more than its drive gives at that speed (the -3 dB reading of a
+  3 (h33 = 0.79 kg m^2) reads 3.55 Hz, above the fitted loop's linear 3.06 Hz, where a sine would
+  need 217 Nm at 12.4 rad/s, more than its drive gives at that speed (the -3 dB reading of a
   saturated response is not a sine's): the chirp's error passes the PV law's e_lin (0.80 rad)
   before the drive saturates, and beyond it the law's braking curve drives the joint to its torque limit
-  (2.91 Hz with the braking curve patched out; docs/IDENTIFICATION.md). With our inertias (chosen, docs/ARM_MODEL.md: the thesis gives none) one bandwidth for 'the
+  (2.91 Hz with the braking curve patched out, on the set of 2026-12-22 with h33 = 0.76; docs/IDENTIFICATION.md). With our inertias (chosen, docs/ARM_MODEL.md: the thesis gives none) one bandwidth for 'the
   other motors' at this span cannot hold for both. With the reference's velocity fed forward (until
   2026-12-22) they read 2.076 and 3.816 Hz.

@@ -188,35 +188,57 @@ def test_one_value_fitted_to_two_rows_in_db_meets_their_mean(tmp_path, monkeypat
     assert result.data["links"]["link2"]["com_m"] == record["value"]
 
 
-def _stuck_coupling_rows(balance_m: float, friction_nm: float) -> dict[str, float]:
-    """A passive joint under a linear coupling ∝ the balance error, with dry friction: the 5 Hz row
-    is the coupling's (its torque is far above the friction); at 0.5 Hz the joint moves only while the
-    coupling torque, 3 Nm per m of balance error here, exceeds the friction, down to a floor. Both in
-    dB; at (25 mm, 0.01 Nm) they are the thesis's −31 and −48 dB."""
+ANSWER = {"n6": 0.028, "g6": 0.05, "friction": 0.012}
+"""The fake arm's offset across and along the forearm's axis (m) and joint 2's friction (Nm)."""
+
+
+def _g23(n6: float, g6: float, q_deg: float) -> float:
+    """G23 = c23 cos q + s23 sin q of the forearm's mass offset alone (m6 l2 = 2.7 kg m)."""
     import math
-    torque = 3.0 * balance_m
-    moving = max(1.0 - friction_nm / torque, 0.01)
-    at_answer = 0.025 * (1.0 - 0.01 / 0.075)
-    return {"yt.t72.m2m1.95.5hz": -31.0 + 20 * math.log10(balance_m / 0.025),
-            "yt.t72.m2m1.95.0p5hz": -48.0 + 20 * math.log10(balance_m * moving / at_answer)}
+    q = math.radians(q_deg)
+    return abs(2.7 * (g6 * math.cos(q) - n6 * math.sin(q)))
 
 
-def test_the_forearm_balance_and_joint2_friction_are_fitted_together_on_the_two_95_degree_rows(tmp_path, monkeypatch):
-    """One balance error scales both rows alike, so alone it meets only their mean; dry friction on
-    the passive joint lowers the 0.5 Hz row and leaves the 5 Hz one, so the pair meets both rows. A
-    fake runner answers ``_stuck_coupling_rows`` (a law the fit does not know); from the declared
-    start the coupled fit puts both rows within the 0.1 dB asked, writes the friction on joint 2
-    only, and records each value with its row and its partner."""
+def _stuck_coupling_rows(n6: float, g6: float, friction_nm: float) -> dict[str, float]:
+    """A passive joint under a linear coupling ∝ |G23| of the configuration, with dry friction: the
+    5 Hz rows are the coupling's (its torque is far above the friction); at 0.5 Hz the joint moves
+    only while the coupling torque, 0.065 Nm at the answer's 95° G23, exceeds the friction, down to a
+    floor. In dB; at ``ANSWER`` they are the thesis's −31, −40 and −48 dB."""
+    import math
+
+    def level(q_deg: float) -> float:
+        return _g23(n6, g6, q_deg) / _g23(ANSWER["n6"], ANSWER["g6"], q_deg)
+
+    def moving(scale: float, friction: float) -> float:
+        return max(1.0 - friction / (0.065 * scale), 0.01)
+    at_answer = moving(1.0, ANSWER["friction"])
+    return {"yt.t72.m2m1.95.5hz": -31.0 + 20 * math.log10(level(-95.0)),
+            "yt.t72.m2m1.110.5hz": -40.0 + 20 * math.log10(level(-110.0)),
+            "yt.t72.m2m1.95.0p5hz": -48.0 + 20 * math.log10(level(-95.0) * moving(level(-95.0), friction_nm)
+                                                           / at_answer)}
+
+
+def test_the_forearm_offset_and_joint2_friction_are_fitted_together_on_the_95_and_110_degree_rows(tmp_path,
+                                                                                                  monkeypatch):
+    """One offset across the forearm scales every row alike, so the 95° rows fix its level and not
+    where G23 passes zero; its direction (the offset along the axis beside it) sets how far the 110°
+    row falls below the 95° one; dry friction on the passive joint lowers the 0.5 Hz row and leaves
+    the 5 Hz ones. A fake runner answers ``_stuck_coupling_rows`` (a law the fit does not know); from
+    the declared starts the coupled fit puts the three rows within the 0.1 dB asked, writes both
+    offsets on the forearm and the friction on joint 2 only, and records each value with its row
+    and its partners."""
     import math
     from types import SimpleNamespace
 
     from ddarm_tools.experiments import runner
+    row = {"coupling_m2m1_95_5hz": "yt.t72.m2m1.95.5hz", "coupling_m2m1_110_5hz": "yt.t72.m2m1.110.5hz",
+           "coupling_m2m1_95_0p5hz": "yt.t72.m2m1.95.0p5hz"}
 
     def fake_run(experiment, out_root, short, composed):
         data = yaml.safe_load(open(experiment.sim["arm"]))
-        rows = _stuck_coupling_rows(data["links"]["link6"]["com_normal_m"],
+        forearm = data["links"]["link6"]
+        rows = _stuck_coupling_rows(forearm["com_normal_m"], forearm["com_m"],
                                     data["joints"]["joint2"].get("coulomb_friction_nm", 0.0))
-        row = {"coupling_m2m1_95_5hz": "yt.t72.m2m1.95.5hz", "coupling_m2m1_95_0p5hz": "yt.t72.m2m1.95.0p5hz"}
         run_dir = tmp_path / f"{experiment.name}-{len(list(tmp_path.iterdir()))}"
         run_dir.mkdir()
         return SimpleNamespace(rows={row[experiment.name]: rows[row[experiment.name]]}, run_dir=run_dir)
@@ -225,17 +247,22 @@ def test_the_forearm_balance_and_joint2_friction_are_fitted_together_on_the_two_
     result = idf.identify("mit_3dof", "x", [group], tmp_path, True, False, 0.02, 6, log=lambda _line: None,
                           tolerance_db=0.1)
     record = result.data["provenance"]["unknowns"]
-    balance, friction = record["forearm_balance"], record["joint2_friction"]
-    assert balance["converged"] and friction["converged"], record
-    assert abs(balance["residual_db"]) <= 0.1 and abs(friction["residual_db"]) <= 0.1
-    assert balance["value"] == pytest.approx(0.025, rel=0.02) and friction["value"] == pytest.approx(0.01, rel=0.1)
-    assert balance["fitted_with"] == ["joint2_friction"] and friction["row"] == "yt.t72.m2m1.95.0p5hz"
+    across, along, friction = record["forearm_balance"], record["forearm_balance_along"], record["joint2_friction"]
+    assert across["converged"] and along["converged"] and friction["converged"], record
+    assert all(abs(r["residual_db"]) <= 0.1 for r in (across, along, friction))
+    assert across["value"] == pytest.approx(ANSWER["n6"], rel=0.03)
+    assert along["value"] == pytest.approx(ANSWER["g6"], rel=0.03)
+    assert friction["value"] == pytest.approx(ANSWER["friction"], rel=0.1)
+    assert across["fitted_with"] == ["forearm_balance_along", "joint2_friction"]
+    assert along["row"] == "yt.t72.m2m1.110.5hz" and friction["row"] == "yt.t72.m2m1.95.0p5hz"
+    forearm = result.data["links"]["link6"]
+    assert (forearm["com_normal_m"], forearm["com_m"]) == (across["value"], along["value"])
     joints = result.data["joints"]
     assert joints["joint2"]["coulomb_friction_nm"] == friction["value"]
     assert all("coulomb_friction_nm" not in joints[j] for j in ("joint1", "joint3"))
-    # the balance alone, at the fitted value without friction, leaves the 0.5 Hz row above the thesis's
-    alone = _stuck_coupling_rows(balance["value"], 0.0)["yt.t72.m2m1.95.0p5hz"]
-    assert alone > -48.0 + 1.0 and math.isfinite(alone)
+    # the offset across the axis alone, at the 95° level, leaves the 110° row 8 dB above the thesis's
+    alone = _g23(across["value"], 0.0, -110.0) / _g23(across["value"], 0.0, -95.0)
+    assert 20 * math.log10(alone) > -40.0 + 31.0 + 8.0
 
 
 @pytest.mark.parametrize("tolerance_db, converges", [(idf.DB_TOLERANCE, True), (0.05, False)])
@@ -270,7 +297,7 @@ def test_a_db_fit_stops_within_the_db_tolerance_on_rows_read_in_counts(tmp_path,
 
 def test_the_upper_arms_balance_is_fitted_before_the_rows_it_moves(tmp_path):
     """The motor 1 → base rows (joint 2 driving, the base passive) see G12, which has no term of the
-    forearm's offset across its axis, while the upper arm's mass centre moves h22, the inertia of the
+    forearm's mass offset across or along its axis, while the upper arm's mass centre moves h22, the inertia of the
     passive joint 2 under the motor 2 → motor 1 rows: so `upper_arm_balance` is fitted first and
     `joint2_coupling` on its value (fitted the other way round, the 0.5 Hz row of the finished set
     read 1.2 dB below its fit). Checked on the arm model at the 95° configuration of both rows."""
@@ -285,8 +312,8 @@ def test_the_upper_arms_balance_is_fitted_before_the_rows_it_moves(tmp_path):
         path.write_text(yaml.safe_dump(idf.candidate_set(base, values, "trial")))
         return load_arm(path).inertia_matrix(q)
     ideal = inertia({})
-    off_axis = inertia({"forearm_balance": 0.025, "joint2_friction": 0.02})
+    off_axis = inertia({"forearm_balance": 0.025, "forearm_balance_along": 0.05, "joint2_friction": 0.02})
     heavier_back = inertia({"upper_arm_balance": 0.13})
-    assert off_axis[0, 1] == pytest.approx(ideal[0, 1], abs=1e-12)      # G12: no n6 term, no friction
-    assert abs(off_axis[1, 2] - ideal[1, 2]) > 0.05                      # G23 = −m6 l2 n6 sin(α3 − α2)
+    assert off_axis[0, 1] == pytest.approx(ideal[0, 1], abs=1e-12)      # G12: no n6 or g6 term, no friction
+    assert abs(off_axis[1, 2] - ideal[1, 2]) > 0.05                      # G23 = c23 cos + s23 sin(α3 − α2)
     assert heavier_back[1, 1] - ideal[1, 1] == pytest.approx(4.5 * 0.13 ** 2, rel=1e-6)   # m2 g2²

@@ -14,65 +14,65 @@ joints:
     - 0.9979245098358407
     phase_order: -1
     commutation_offset_rad: 0.0072053312886415375
-    kt_positive_nm_per_a: 13.161447680228603
-    kt_negative_nm_per_a: 13.161319762477738
+    kt_positive_nm_per_a: 13.16144768022864
+    kt_negative_nm_per_a: 13.161319762477731
     ripple:
     - per_revolution: 30
-      amplitude: 0.035034132560432626
-      phase_rad: 0.4001009630233013
+      amplitude: 0.03503413256043268
+      phase_rad: 0.4001009630232615
     - per_revolution: 60
-      amplitude: 0.024995787012790368
-      phase_rad: 1.1013325791665958
+      amplitude: 0.0249957870127903
+      phase_rad: 1.1013325791665132
     residual_threshold_a: 0.05214211667448253
-    even_torque_nm_per_a2: -5.859362530280521e-05
+    even_torque_nm_per_a2: -5.8593625304581565e-05
     note: fitted from 5195 loaded and 1044 zero-current samples; run bag, arm runs/identify/sets/adc_gain-0.yaml
   joint2:
     motor: bl25
     pole_pairs: 9
     offsets_v:
-    - -0.13510517690373564
+    - -0.13510985392720307
     - -0.17883534632423373
-    - -0.19308155980603448
+    - -0.1930862368295019
     gain_corrections:
-    - 0.9910348083663292
-    - 1.011018437160486
-    - 0.9979467544731846
+    - 0.9910368752016431
+    - 1.0110176527308754
+    - 0.9979454720674812
     phase_order: -1
-    commutation_offset_rad: 0.001314745495897052
-    kt_positive_nm_per_a: 7.644309785237118
-    kt_negative_nm_per_a: 7.644461286319892
+    commutation_offset_rad: 0.001319450189420479
+    kt_positive_nm_per_a: 7.644328841526498
+    kt_negative_nm_per_a: 7.644447817232619
     ripple:
     - per_revolution: 18
-      amplitude: 0.0657437573582352
-      phase_rad: 0.3006880034806663
+      amplitude: 0.06299308538940601
+      phase_rad: 0.30066372276817543
     - per_revolution: 36
-      amplitude: 0.049323716884517775
-      phase_rad: 1.7010743192487474
+      amplitude: 0.04725947501524174
+      phase_rad: 1.701040257452456
     residual_threshold_a: 0.05153463378054511
-    even_torque_nm_per_a2: 5.134637966364153e-06
+    even_torque_nm_per_a2: 2.43617545070407e-06
     note: fitted from 5195 loaded and 1044 zero-current samples; run bag, arm runs/identify/sets/adc_gain-0.yaml
   joint3:
     motor: bl25
     pole_pairs: 9
     offsets_v:
-    - -0.13483390954262453
+    - -0.1348432635895594
     - -0.17920015415469348
-    - -0.19310026789990423
+    - -0.1930862368295019
     gain_corrections:
-    - 0.9910276977057255
-    - 1.0110215579265378
-    - 0.9979507443677371
+    - 0.9910276758355476
+    - 1.011023387488805
+    - 0.9979489366756473
     phase_order: -1
-    commutation_offset_rad: 0.0013237547695932328
-    kt_positive_nm_per_a: 7.6444775812569885
-    kt_negative_nm_per_a: 7.644460086030233
+    commutation_offset_rad: 0.001316697173789905
+    kt_positive_nm_per_a: 7.644502914527187
+    kt_negative_nm_per_a: 7.644401551427339
     ripple:
     - per_revolution: 18
-      amplitude: 0.06574671247843873
-      phase_rad: 0.3009102548530275
+      amplitude: 0.06299456116477418
+      phase_rad: 0.30089466591545716
     - per_revolution: 36
-      amplitude: 0.04930611216663813
-      phase_rad: 1.7010020700635284
+      amplitude: 0.047244744599543906
+      phase_rad: 1.7009622766056542
     residual_threshold_a: 0.05153463378054511
-    even_torque_nm_per_a2: 5.027220771225416e-06
+    even_torque_nm_per_a2: 2.0455133649122104e-06
     note: fitted from 5195 loaded and 1044 zero-current samples; run bag, arm runs/identify/sets/adc_gain-0.yaml

@@ -11,7 +11,8 @@ within the tolerance of the thesis's value (a dB row: within ``--tolerance-db``,
 peak-to-peak of resolver counts moves in steps of a count), or the runs are spent. Values that move each other's
 rows strongly are a ``Coupled`` group, fitted at once by a Newton step in log-log space on as many
 rows (the torque PI's gain and integral time on the torque step's delay and the torque loop's
-bandwidth; the forearm's balance and joint 2's dry friction on the 95° motor 2 -> motor 1 rows).
+bandwidth; the forearm's mass offset, across and along its axis, and joint 2's dry friction on the
+95° and 110° 5 Hz motor 2 -> motor 1 rows).
 The unknowns are fitted one after another in the order of ``UNKNOWNS``, each on the set
 with every earlier value; a later value can move an earlier row a little (docs/IDENTIFICATION.md:
 the ripple moves the joints 2-3 stiffness by 3 %), and a second pass, ``--base`` the identified
@@ -301,32 +302,44 @@ UNKNOWNS: tuple[Fit, ...] = (
     Coupled("joint2_coupling", (
         Unknown("forearm_balance", "yt.t72.m2m1.95.5hz", "coupling_m2m1_95_5hz", 1.0, (0.0005, 0.1),
                 _link_field("forearm", "com_normal_m"),
-                "links.<forearm>.com_normal_m (m): the forearm's mass centre across its axis, which couples "
-                "joints 2 and 3 as -m6 l2 n6 sin(α3 - α2), largest near the 95° configuration where (6.1)'s "
-                "along-axis term vanishes; the passive joint in its velocity loop (the coupling experiments)",
+                "links.<forearm>.com_normal_m (m, n6): the forearm's mass centre across its axis, which couples "
+                "joints 2 and 3 as s23 sin(α3 - α2), s23 = -m6 l2 n6, largest near the 95° configuration; the "
+                "passive joint in its velocity loop (the coupling experiments)",
                 db=True,
-                # the along-axis trial put both 95° rows within 1.5 dB at g6 = 160 mm (docs/IDENTIFICATION.md):
-                # across the axis the same G23 takes 160 mm x |cos 95°| / sin 95° = 14 mm
-                start=0.014),
+                # the design model's answer for the 95° level and the start of forearm_balance_along below
+                start=0.0305),
+        Unknown("forearm_balance_along", "yt.t72.m2m1.110.5hz", "coupling_m2m1_110_5hz", -2.2, (0.001, 0.2),
+                _link_field("forearm", "com_m"),
+                "links.<forearm>.com_m (m, g6): the forearm's mass centre along its axis, (6.1)'s c23 = m6 l2 g6 "
+                "((6.3) broken). With n6 it is one mass offset whose direction sets where G23 = c23 cos(α3 - α2) "
+                "+ s23 sin(α3 - α2) passes zero: the 110° 5 Hz row, 9 dB below the 95° one in the thesis, fixes "
+                "it, which the 95° rows alone cannot",
+                db=True,
+                # the design model: G23's zero at α3 - α2 = -118°, where |sin(110° - 118°) / sin(95° - 118°)|
+                # is the thesis's -9 dB from 95° to 110° at 5 Hz, with the 95° level kept: g6 = 57.5 mm,
+                # n6 = 30.5 mm
+                start=0.0575),
         Unknown("joint2_friction", "yt.t72.m2m1.95.0p5hz", "coupling_m2m1_95_0p5hz", -0.5, (1e-4, 1.0),
                 _joint_field("joint2", "coulomb_friction_nm"),
                 "joints.joint2.coulomb_friction_nm (Nm): dry friction on the passive joint of those rows. At "
-                "0.5 Hz the coupling torque, |G23| A ω², is 0.06 Nm, so a few hundredths of a Nm stick the "
-                "joint for part of each cycle; at 5 Hz it is 100 times larger and the friction barely shows. "
-                "The rows' spread (5 Hz over 0.5 Hz) fixes the friction, their level the balance",
+                "0.5 Hz the coupling torque, |G23| A ω², is 0.065 Nm at 95°, so a few hundredths of a Nm stick "
+                "the joint for part of each cycle; at 5 Hz it is 100 times larger and the friction barely shows. "
+                "The 95° rows' spread (5 Hz over 0.5 Hz) fixes the friction, their level the offset",
                 db=True,
-                # where the 0.5 Hz row starts to feel it: 0.01 Nm read it 3.1 dB lower on the balance
-                # of 2026-12-22, 0.05 Nm at the resolver's floor (docs/IDENTIFICATION.md)
-                start=0.01)),
-        # d log(row) / d log(balance, friction), from trial runs on the identified set: both rows scale
-        # with the coupling; friction lowers the 0.5 Hz row only, and more coupling torque unsticks it
-        jacobian=((1.0, 0.0), (2.0, -0.5))),
+                # where the 0.5 Hz row starts to feel it with the offset in this direction: 0.018 and
+                # 0.031 Nm read it alike (-47.42 / -47.43 dB), 0.05 Nm 7 dB lower (runs of 2026-12-22)
+                start=0.03)),
+        # d log(row) / d log(n6, g6, friction) of the design model at the starts: at 95° the across term
+        # carries G23 (+1.2) and the along one takes a little off it (-0.2); at 110°, near G23's zero,
+        # both are large and opposed (+3.2, -2.2); the 0.5 Hz row follows its coupling torque about twice
+        # as steeply (partly stuck), and friction lowers it only
+        jacobian=((1.2, -0.2, 0.0), (3.2, -2.2, 0.0), (2.4, -0.4, -0.5))),
 )
 """In fitting order (a Coupled group is fitted at once). The servo loops come first (the ripple's
 row depends on how joint 3 is moved); the ADC gain last, since it changes only what the estimator
 sees and its run's calibration is the identified set's; the coupling rows after it (they read the
 servos' loops, not the other way round), the upper arm's balance first: its rows, joint 2 driving
-the passive base, see neither the forearm's balance (G12 has no n6 term) nor joint 2's friction
+the passive base, see neither the forearm's mass offset (G12 has no n6 or g6 term) nor joint 2's friction
 (their driven joint), while the upper arm's mass centre moves h22, and with it the passive joint 2's
 velocity loop, under the motor 2 -> motor 1 rows."""
 
