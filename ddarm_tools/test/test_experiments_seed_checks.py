@@ -83,6 +83,13 @@ def test_a_zero_on_a_configuration_is_never_the_offset_chosen():
     assert np.isfinite(check.offset_worst_db) and check.offset_zero_deg not in (-90.0, -120.0)
 
 
+@pytest.mark.parametrize("step", [0.0, -1.0, math.nan, math.inf, 120.0])
+def test_the_offset_search_refuses_a_grid_step_it_cannot_walk(step):
+    with pytest.raises(ValueError, match="grid step"):
+        seed_checks.coupling_trend([-95.0, -110.0], {"0.5 Hz": [-48.0, -57.0], "5 Hz": [-31.0, -40.0]},
+                                   zero_step_deg=step)
+
+
 def test_the_report_carries_the_checks(tmp_path):
     build_table({"yt.km": 2.3}, {}, tmp_path)
     text = (tmp_path / "thesis.md").read_text()

@@ -104,6 +104,8 @@ def coupling_trend(relative_angles_deg: list[float], thesis_db: dict[str, list[f
                    zero_step_deg: float = 0.05) -> CouplingTrendCheck:
     """``thesis_db`` maps "0.5 Hz" and "5 Hz" to the rows at each configuration, in order. The offset's
     zero is searched on a ``zero_step_deg`` grid over a half turn (G23's magnitude repeats after it)."""
+    if not (math.isfinite(zero_step_deg) and 0.0 < zero_step_deg <= 90.0):
+        raise ValueError(f"the offset's zero needs a grid step in (0, 90] degrees, got {zero_step_deg}")
     angles = np.radians(relative_angles_deg)
     law = np.abs(np.cos(angles))
     predicted = 20 * np.log10(law / law[0])
