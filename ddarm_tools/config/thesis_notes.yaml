@@ -113,12 +113,13 @@ yt.t72.m2base.95.5hz: >-
   (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
 yt.t72.m2base.110.0p5hz: >-
   At the resolver's floor, and a count below it: in this run the base moved one count (96 µrad,
-  −66.4 dB of the 0.1 rad drive) where on the set before and on the ideal arm it dithered over two
-  (−60.4 dB); the true angles read −65.1 dB peak to peak, −73.8 dB at the drive's frequency. The
-  thesis's −59 dB is 2.2 counts at
-  this drive. Which count boundaries a base that barely moves crosses depends on where it rests, so
-  at the floor the row says the base moved less than the resolver shows, not how much
-  (docs/IDENTIFICATION.md). The base passive in its servo's velocity loop.
+  −66.4 dB of the 0.1 rad drive) where on the set before and on the ideal arm it read two
+  (−60.4 dB). Its true angles swing 1.17 counts peak to peak (1.30 on the set before), −73.8 dB at
+  the drive's frequency, and the resolver rounds that swing to one count or two by where it
+  falls on the count grid; the sensor noise's seed does not change it (seeds 1, 2, 3: one count
+  each). The thesis's −59 dB is 2.2 counts at this drive. At the floor the row says the base moved
+  less than the resolver shows, not how much (docs/IDENTIFICATION.md). The base passive in its
+  servo's velocity loop.
 yt.t72.m2base.110.5hz: >-
   Not met: the base moves a few resolver counts (the true coupling about −60 dB). At α3 = −5° the thesis's
   value wants |G13| ≈ 0.094 kg m² (0.047 for −40 dB), where the fitted forearm gives 0.0049. A tilted
