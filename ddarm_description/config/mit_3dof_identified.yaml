@@ -67,12 +67,12 @@ catalogue_overrides:
   motors:
     bl25:
       torque_ripple:
-      - {per_revolution: 18, amplitude: 0.062992, phase_rad: 0.3}
-      - {per_revolution: 36, amplitude: 0.047244, phase_rad: 1.7}
+      - {per_revolution: 18, amplitude: 0.062989, phase_rad: 0.3}
+      - {per_revolution: 36, amplitude: 0.047242, phase_rad: 1.7}
   sensors: {isolation_gain_v_per_v: 113.69781}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-22T15:11:05Z'
+  fitted_at: '2026-12-22T15:59:47Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   tolerance_db: 0.5
@@ -86,16 +86,12 @@ provenance:
       row: yt.step.delay.pv
       experiment: step_pv
       thesis: 82.0
-      measured: 80.405625
+      measured: 81.740833
       value: 0.142526
-      residual_pct: -1.944
+      residual_pct: -0.316
       converged: true
       runs:
-      - {value: 1.0, measured: 28.734868}
-      - {value: 0.350425, measured: 34.952273}
-      - {value: 0.05, measured: 293.9325}
-      - {value: 0.160677, measured: 70.854333}
-      - {value: 0.142526, measured: 80.405625}
+      - {value: 0.142526, measured: 81.740833}
     pva_base:
       sets: 'servo_design.joint1.pva_pole_ratio_factor: the base''s PVA triple pole (K_p ∝ its cube)'
       row: yt.stiffness.base
@@ -113,12 +109,12 @@ provenance:
       row: yt.stiffness.other
       experiment: stiffness_arm
       thesis: 416.0
-      measured: 417.172597
+      measured: 415.944725
       value: 1.077284
-      residual_pct: 0.282
+      residual_pct: -0.013
       converged: true
       runs:
-      - {value: 1.077284, measured: 417.172597}
+      - {value: 1.077284, measured: 415.944725}
     torque_gain:
       sets: 'servo_design.<every joint>.torque_loop_gain_factor with torque_feedforward false: the torque PI''s
         gain, acting alone (with the demand fed forward the step is the current loop''s whatever the gain: 1.15
@@ -126,12 +122,13 @@ provenance:
       row: yt.torque.delay
       experiment: torque_step
       thesis: 6.0
-      measured: 5.998716
+      measured: 5.99871
       value: 0.261619
       residual_pct: -0.021
       converged: true
       runs:
-      - {value: 0.261619, measured: 5.998716}
+      - {value: 0.260122, measured: 6.114321}
+      - {value: 0.261619, measured: 5.99871}
       fitted_with: [torque_integral]
     torque_integral:
       sets: 'servo_design.<every joint>.torque_integral_time_factor: the torque PI''s integral time, τ x factor
@@ -139,25 +136,26 @@ provenance:
       row: yt.torque.bandwidth
       experiment: torque_bandwidth
       thesis: 30.0
-      measured: 30.035749
+      measured: 30.036154
       value: 0.327467
-      residual_pct: 0.119
+      residual_pct: 0.121
       converged: true
       runs:
-      - {value: 0.327467, measured: 30.035749}
+      - {value: 0.33367, measured: 29.109481}
+      - {value: 0.327467, measured: 30.036154}
       fitted_with: [torque_gain]
     ripple:
       sets: 'catalogue_overrides.motors.bl25.torque_ripple: every Kt(θ) harmonic''s amplitude times the factor'
       row: yt.ripple.raw
       experiment: torque_ripple
       thesis: 10.0
-      measured: 9.970064
-      value: 1.574809
-      residual_pct: -0.299
+      measured: 9.969782
+      value: 1.574718
+      residual_pct: -0.302
       converged: true
       runs:
-      - {value: 1.643603, measured: 10.43684}
-      - {value: 1.574809, measured: 9.970064}
+      - {value: 1.643603, measured: 10.437443}
+      - {value: 1.574718, measured: 9.969782}
     adc_gain:
       sets: 'catalogue_overrides.sensors.isolation_gain_v_per_v: the estimator''s ADC path gain times the factor
         (the servo''s own current signal, the amplifier''s K_i feedback, is not this path)'
@@ -178,22 +176,26 @@ provenance:
       row: yt.t72.m1base.95.0p5hz
       experiment: coupling_m1base_95_0p5hz
       thesis: -59.0
-      measured: -60.732578
+      measured: -60.728585
       value: 0.13
-      residual_pct: -8.54
+      residual_pct: -8.602
       converged: false
       runs:
-      - {value: 0.13, measured: -54.77538}
-      - {value: 0.142139, measured: -53.016463}
-      - {value: 0.135218, measured: -53.016463}
-      - {value: 0.128634, measured: -54.77538}
-      - {value: 0.131496, measured: -54.77538}
-      - {value: 0.134421, measured: -53.016463}
-      residual_db: -0.775
+      - {value: 0.13, measured: -54.781244}
+      - {value: 0.142235, measured: -53.024323}
+      - {value: 0.135305, measured: -53.022328}
+      - {value: 0.128699, measured: -54.781244}
+      - {value: 0.131592, measured: -54.781244}
+      - {value: 0.134551, measured: -53.022328}
+      - {value: 0.131555, measured: -54.781244}
+      - {value: 0.133943, measured: -53.022328}
+      - {value: 0.130962, measured: -54.781244}
+      - {value: 0.133339, measured: -53.020331}
+      residual_db: -0.781
       fitted_on: geometric mean of the rows as amplitude ratios
       rows:
-        yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -60.732578}
-        yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -48.818182}
+        yt.t72.m1base.95.0p5hz: {experiment: coupling_m1base_95_0p5hz, thesis: -59.0, measured: -60.728585}
+        yt.t72.m1base.95.5hz: {experiment: coupling_m1base_95_5hz, thesis: -49.0, measured: -48.833903}
     forearm_balance:
       sets: 'links.<forearm>.com_normal_m (m, n6): the forearm''s mass centre across its axis, which couples joints
         2 and 3 as s23 sin(α3 - α2), s23 = -m6 l2 n6, largest near the 95° configuration; the passive joint in its
@@ -201,22 +203,13 @@ provenance:
       row: yt.t72.m2m1.95.5hz
       experiment: coupling_m2m1_95_5hz
       thesis: -31.0
-      measured: -31.285429
+      measured: -31.301207
       value: 0.031325
-      residual_pct: -3.233
+      residual_pct: -3.408
       converged: true
       runs:
-      - {value: 0.0305, measured: -31.884693}
-      - {value: 0.033494, measured: -30.724854}
-      - {value: 0.032817, measured: -31.269622}
-      - {value: 0.0326, measured: -30.724854}
-      - {value: 0.024853, measured: -33.255157}
-      - {value: 0.034075, measured: -30.709047}
-      - {value: 0.02983, measured: -31.900471}
-      - {value: 0.031899, measured: -30.740632}
-      - {value: 0.031494, measured: -31.285429}
-      - {value: 0.031325, measured: -31.285429}
-      residual_db: -0.285
+      - {value: 0.031325, measured: -31.301207}
+      residual_db: -0.301
       fitted_with: [forearm_balance_along, joint2_friction]
     forearm_balance_along:
       sets: 'links.<forearm>.com_m (m, g6): the forearm''s mass centre along its axis, (6.1)''s c23 = m6 l2 g6 ((6.3)
@@ -226,22 +219,13 @@ provenance:
       row: yt.t72.m2m1.110.5hz
       experiment: coupling_m2m1_110_5hz
       thesis: -40.0
-      measured: -40.014464
+      measured: -40.0
       value: 0.056118
-      residual_pct: -0.166
+      residual_pct: -0.0
       converged: true
       runs:
-      - {value: 0.0575, measured: -41.598089}
-      - {value: 0.060604, measured: -38.675529}
-      - {value: 0.063236, measured: -40.028905}
-      - {value: 0.059069, measured: -38.675529}
-      - {value: 0.045599, measured: -43.53629}
-      - {value: 0.069133, measured: -41.61253}
-      - {value: 0.050648, measured: -40.014464}
-      - {value: 0.05623, measured: -38.689969}
-      - {value: 0.059877, measured: -41.598089}
-      - {value: 0.056118, measured: -40.014464}
-      residual_db: -0.014
+      - {value: 0.056118, measured: -40.0}
+      residual_db: -0.0
       fitted_with: [forearm_balance, joint2_friction]
     joint2_friction:
       sets: 'joints.joint2.coulomb_friction_nm (Nm): dry friction on the passive joint of those rows. At 0.5 Hz
@@ -251,20 +235,12 @@ provenance:
       row: yt.t72.m2m1.95.0p5hz
       experiment: coupling_m2m1_95_0p5hz
       thesis: -48.0
-      measured: -48.4403
+      measured: -48.43619
       value: 0.022165
-      residual_pct: -4.943
+      residual_pct: -4.898
       converged: true
       runs:
-      - {value: 0.03, measured: -49.604247}
-      - {value: 0.031163, measured: -47.425463}
-      - {value: 0.031345, measured: -47.425463}
-      - {value: 0.026107, measured: -47.421357}
-      - {value: 0.008702, measured: -47.400799}
-      - {value: 0.026107, measured: -47.429567}
-      - {value: 0.015599, measured: -47.41314}
-      - {value: 0.020716, measured: -47.421357}
-      - {value: 0.023174, measured: -47.417249}
-      - {value: 0.022165, measured: -48.4403}
-      residual_db: -0.44
+      - {value: 0.022165, measured: -48.43619}
+      residual_db: -0.436
       fitted_with: [forearm_balance, forearm_balance_along]
+  passes: 2

@@ -10,9 +10,9 @@ yt.stiffness.base: >-
   Fitted: the base's PVA triple pole at 0.661 of the rule's (Kp = x^3 J / tau^2), at 0.75 m reach
   (the thesis does not say at which reach it measured). The rule gave 986 N/mm.
 yt.stiffness.other: >-
-  Fitted: joints 2-3's PVA triple pole at 1.077 of the rule's, confirmed in one run on the finished
-  set (--base the identified set), after the Kt(theta) ripple and the forearm's mass offset fitted
-  later had moved the delivered torque and the gravity load at the held angle.
+  Fitted: joints 2-3's PVA triple pole at 1.077 of the rule's, confirmed in one run in identify's
+  second pass (415.9 N/mm); the Kt(theta) ripple, refitted after it in that pass, moves the row to
+  this table's value on the finished set.
 yt.tip.accel: >-
   Measured as fig. 7-6 does, the slope of the speed ramp (20-80 % of the peak speed): 62.6 m/s^2,
   the trapezoid's own acceleration, 83.7 rad/s^2 at 0.75 m (62.8 m/s^2), which a stated rule sets

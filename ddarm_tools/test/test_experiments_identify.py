@@ -265,6 +265,70 @@ def test_the_forearm_offset_and_joint2_friction_are_fitted_together_on_the_95_an
     assert 20 * math.log10(alone) > -40.0 + 31.0 + 8.0
 
 
+def _passes_runner(tmp_path, given):
+    """A fake runner on laws the fit does not know, where a value fitted later moves an earlier row:
+    the base's stiffness grows with the upper arm's mass centre g2 (fitted after it) as (1 + g2),
+    as the forearm's offset moves it through h11 on the real arm. The ADC-gain run writes a
+    calibration file, as `calibrate` does; every run's experiment and directory are kept in ``given``."""
+    import math
+    from types import SimpleNamespace
+
+    def fake_run(experiment, out_root, short, composed):
+        data = yaml.safe_load(open(experiment.sim["arm"]))
+        g2 = data["links"]["link2"]["com_m"]
+        design = data.get("servo_design", {})
+        pole = design.get("joint1", {}).get("pva_pole_ratio_factor", 1.0)
+        ripple = data.get("catalogue_overrides", {}).get("motors", {}).get("bl25", {}).get("torque_ripple")
+        ripple_factor = ripple[0]["amplitude"] / 0.04 if ripple else 1.0
+        run_dir = tmp_path / "runs" / f"{experiment.name}-{len(given)}"
+        run_dir.mkdir(parents=True)
+        given.append((experiment, run_dir))
+        rows = {"stiffness_base": lambda: {"yt.stiffness.base": 300.0 * (pole / 0.66) ** 3 * (1.0 + g2)},
+                "torque_ripple": lambda: {"yt.ripple.raw": 10.0 * ripple_factor / 1.6},
+                "torque_calibration": lambda: {"yt.cal.cw": 0.223},
+                "coupling_m1base_95_0p5hz": lambda: {"yt.t72.m1base.95.0p5hz": -59.0 + 20 * math.log10(g2 / 0.13)},
+                "coupling_m1base_95_5hz": lambda: {"yt.t72.m1base.95.5hz": -49.0 + 20 * math.log10(g2 / 0.13)}}
+        if experiment.name == "torque_calibration":
+            (run_dir / "calibrate").mkdir()
+            (run_dir / "calibrate" / "calibration.yaml").write_text(f"made_by: {run_dir.name}\n")
+        return SimpleNamespace(rows=rows[experiment.name](), run_dir=run_dir)
+    return fake_run
+
+
+@pytest.mark.parametrize("passes", [1, 2])
+def test_a_second_pass_refits_a_row_that_a_later_value_moved(tmp_path, monkeypatch, passes):
+    """One pass fits the base's stiffness before the upper arm's balance, which then moves it 13 %
+    (the fake law): the set is left outside the 2 % the fit asked. A second pass fits on the first
+    pass's set, with the calibration its ADC-gain run made (what the torque experiments' estimator
+    must use on that set), and puts the row back within 2 %; the provenance says how many passes."""
+    from ddarm_tools.experiments import runner
+    given = []
+    monkeypatch.setattr(runner, "run_experiment", _passes_runner(tmp_path, given))
+    fits = [f for f in idf.UNKNOWNS if f.name in ("pva_base", "ripple", "adc_gain", "upper_arm_balance")]
+    result = idf.identify_passes("mit_3dof", "x", fits, tmp_path / "runs", True, False, 0.02, 6, passes,
+                                 log=lambda _line: None)
+    data = result.data
+    pole = data["servo_design"]["joint1"]["pva_pole_ratio_factor"]
+    stiffness = 300.0 * (pole / 0.66) ** 3 * (1.0 + data["links"]["link2"]["com_m"])
+    assert data["provenance"]["passes"] == passes and data["provenance"]["base"] == "mit_3dof"
+    if passes == 1:
+        assert stiffness / 300.0 - 1.0 > 0.1
+    else:
+        assert abs(stiffness / 300.0 - 1.0) <= 0.02
+        first_calibration = next(d for e, d in given if e.name == "torque_calibration")
+        last_ripple = [e for e, _ in given if e.name == "torque_ripple"][-1]
+        made = first_calibration / "calibrate" / "calibration.yaml"
+        assert last_ripple.estimator["calibration_file"] == str(made.resolve())
+
+
+def test_passes_below_one_are_refused(tmp_path, capsys):
+    with pytest.raises(idf.FitError, match="passes must be >= 1"):
+        idf.identify_passes("mit_3dof", "x", [], tmp_path, True, False, 0.02, 6, 0)
+    with pytest.raises(SystemExit) as exit_:
+        idf.main(["--passes", "0"])
+    assert exit_.value.code == 2 and "--passes must be >= 1" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("tolerance_db, converges", [(idf.DB_TOLERANCE, True), (0.05, False)])
 def test_a_db_fit_stops_within_the_db_tolerance_on_rows_read_in_counts(tmp_path, monkeypatch, tolerance_db, converges):
     """Table 7-II's rows are peak to peak of resolver counts, so a row moves in steps: here the

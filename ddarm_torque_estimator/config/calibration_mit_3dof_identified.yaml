@@ -39,17 +39,17 @@ joints:
     - 0.9979454720674812
     phase_order: -1
     commutation_offset_rad: 0.001319450189420479
-    kt_positive_nm_per_a: 7.644328841526498
-    kt_negative_nm_per_a: 7.644447817232619
+    kt_positive_nm_per_a: 7.644328864951174
+    kt_negative_nm_per_a: 7.6444477934715165
     ripple:
     - per_revolution: 18
-      amplitude: 0.06299308538940601
-      phase_rad: 0.30066372276817543
+      amplitude: 0.06299008537335574
+      phase_rad: 0.30066372047483625
     - per_revolution: 36
-      amplitude: 0.04725947501524174
-      phase_rad: 1.701040257452456
+      amplitude: 0.04725747505257947
+      phase_rad: 1.7010402414214314
     residual_threshold_a: 0.05153463378054511
-    even_torque_nm_per_a2: 2.43617545070407e-06
+    even_torque_nm_per_a2: 2.432751715630843e-06
     note: fitted from 5195 loaded and 1044 zero-current samples; run bag, arm runs/identify/sets/adc_gain-0.yaml
   joint3:
     motor: bl25
@@ -64,15 +64,15 @@ joints:
     - 0.9979489366756473
     phase_order: -1
     commutation_offset_rad: 0.001316697173789905
-    kt_positive_nm_per_a: 7.644502914527187
-    kt_negative_nm_per_a: 7.644401551427339
+    kt_positive_nm_per_a: 7.644502928948306
+    kt_negative_nm_per_a: 7.644401536624947
     ripple:
     - per_revolution: 18
-      amplitude: 0.06299456116477418
-      phase_rad: 0.30089466591545716
+      amplitude: 0.06299156111678053
+      phase_rad: 0.30089467498774514
     - per_revolution: 36
-      amplitude: 0.047244744599543906
-      phase_rad: 1.7009622766056542
+      amplitude: 0.047242744599892646
+      phase_rad: 1.7009622576354928
     residual_threshold_a: 0.05153463378054511
-    even_torque_nm_per_a2: 2.0455133649122104e-06
+    even_torque_nm_per_a2: 2.043307326005106e-06
     note: fitted from 5195 loaded and 1044 zero-current samples; run bag, arm runs/identify/sets/adc_gain-0.yaml

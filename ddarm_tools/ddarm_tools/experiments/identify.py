@@ -2,6 +2,7 @@
 
     ddarm_tools identify [--base mit_3dof] [--name mit_3dof_identified] [--only pv_speed ...]
                          [--short] [--composed] [--tolerance-pct 2] [--tolerance-db 0.5] [--max-runs 6]
+                         [--passes 1]
 
 Each unknown is one scalar of the parameter set, fixed by one fit row of
 ``config/thesis_roles.yaml`` (declared before any fit ran; a row declared ``validation`` is never
@@ -15,8 +16,8 @@ bandwidth; the forearm's mass offset, across and along its axis, and joint 2's d
 95° and 110° 5 Hz motor 2 -> motor 1 rows).
 The unknowns are fitted one after another in the order of ``UNKNOWNS``, each on the set
 with every earlier value; a later value can move an earlier row a little (docs/IDENTIFICATION.md:
-the ripple moves the joints 2-3 stiffness by 3 %), and a second pass, ``--base`` the identified
-set, refits from there. The result is written
+the ripple moves the joints 2-3 stiffness by 3 %), and a second pass (``--passes 2``, or ``--base``
+the identified set) refits from there. The result is written
 as a parameter set of ddarm_description (the base set plus ``servo_design`` /
 ``catalogue_overrides``) with a ``provenance`` section: which row fixed which value, from which
 runs, with what residual.
@@ -380,9 +381,11 @@ far inside the rows' ±6 dB acceptance."""
 
 def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: bool, composed: bool,
              tolerance: float, max_runs: int, log: Callable[[str], None] = print,
-             tolerance_db: float = DB_TOLERANCE) -> Identified:
+             tolerance_db: float = DB_TOLERANCE, calibration: dict[str, str] | None = None) -> Identified:
     """Fit ``fits`` in order on ``base_name``; returns the identified set and its chosen runs.
-    ``tolerance`` is relative; a dB unknown's rows stop within ``tolerance_db`` (their mean)."""
+    ``tolerance`` is relative; a dB unknown's rows stop within ``tolerance_db`` (their mean).
+    ``calibration``: the estimator parameters the candidates' runs take (default: the base set's
+    shipped calibration)."""
     from ddarm_description.params import resolve_arm_path
 
     from .runner import calibration_of, run_experiment
@@ -399,7 +402,7 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
     earlier_records = earlier.get("unknowns", {})
     # a candidate is a file, so the runner finds no shipped calibration for it: its estimator gets
     # the base set's (the ADC-gain fit's own run calibrates; its row does not use the file)
-    base_calibration = calibration_of(str(base.get("name", base_name)))
+    base_calibration = calibration if calibration is not None else calibration_of(str(base.get("name", base_name)))
     db_tolerance = 10.0 ** (tolerance_db / 20.0) - 1.0
     values: dict[str, float] = {}
     provenance: dict[str, Any] = {}
@@ -478,6 +481,29 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
     return Identified(data, chosen_runs)
 
 
+def identify_passes(base_name: str, name: str, fits: list[Fit], out_root: Path, short: bool, composed: bool,
+                    tolerance: float, max_runs: int, passes: int = 1, log: Callable[[str], None] = print,
+                    tolerance_db: float = DB_TOLERANCE) -> Identified:
+    """``identify`` ``passes`` times, each pass on the set the last one wrote and with the estimator
+    calibration its ADC-gain run made: a value fitted later can move a row fitted earlier (the
+    forearm's mass offset moves the base's stiffness through the h11 its PVA rule designs on), and
+    the next pass refits that row from there (a value still within its tolerance confirms in one run)."""
+    if passes < 1:
+        raise FitError(f"passes must be >= 1, got {passes}")
+    base, calibration = base_name, None
+    for n in range(1, passes + 1):
+        result = identify(base, name, fits, out_root, short, composed, tolerance, max_runs, log, tolerance_db,
+                          calibration)
+        result.data["provenance"]["passes"] = passes
+        if n < passes:
+            base = str(write_set(result.data, out_root / "sets" / f"pass-{n}.yaml"))
+            made = result.calibration()
+            if made is not None:
+                calibration = {"calibration_file": str(made.resolve())}
+            log(f"identify: pass {n} of {passes} written to {base}; the next pass fits on it")
+    return result
+
+
 @dataclass(frozen=True)
 class Identified:
     data: dict[str, Any]
@@ -518,6 +544,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tolerance-db", type=float, default=DB_TOLERANCE,
                    help="stop once a dB row (their mean) is this close (dB)")
     p.add_argument("--max-runs", type=int, default=6, help="runs per unknown (or coupled group) at most")
+    p.add_argument("--passes", type=int, default=1,
+                   help="fit the unknowns this many times in order, each pass on the last one's set (a value "
+                        "fitted later can move an earlier row; docs/IDENTIFICATION.md)")
     p.add_argument("--out", type=Path, default=Path("runs/identify"), help="run directories go here")
     a = p.parse_args(argv)
     if not (0.0 < a.tolerance_pct < 50.0 and math.isfinite(a.tolerance_pct)):
@@ -526,6 +555,8 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--tolerance-db must be in (0, 6), got {a.tolerance_db}")
     if a.max_runs < 1:
         p.error(f"--max-runs must be >= 1, got {a.max_runs}")
+    if a.passes < 1:
+        p.error(f"--passes must be >= 1, got {a.passes}")
     chosen = [u for u in UNKNOWNS if a.only is None or u.name in a.only]
     output = a.output or Path("ddarm_description") / "config" / f"{a.name}.yaml"
     if not output.parent.is_dir():
@@ -535,8 +566,8 @@ def main(argv: list[str] | None = None) -> int:
     calibration_output = a.calibration_output or (
         (shipped if shipped.is_dir() else output.parent) / f"calibration_{a.name}.yaml")
     try:
-        result = identify(a.base, a.name, chosen, a.out, a.short, a.composed, a.tolerance_pct / 100.0, a.max_runs,
-                          tolerance_db=a.tolerance_db)
+        result = identify_passes(a.base, a.name, chosen, a.out, a.short, a.composed, a.tolerance_pct / 100.0,
+                                 a.max_runs, a.passes, tolerance_db=a.tolerance_db)
     except (FitError, ValueError, RuntimeError) as exc:
         print(f"ddarm_tools identify: error: {exc}", file=sys.stderr)
         return 1
