@@ -13,10 +13,11 @@ from ddarm_tools.experiments.reproduce import build_table
 
 def test_bandwidth_acceleration_is_the_peak_of_the_attenuated_sine():
     """Independent: differentiate the -3 dB output sine twice numerically (1e-4 relative: the
-    central difference's (ω h)²/12 at h = 10 µs)."""
+    central difference's (ω h)²/12 at h = 10 µs); the -3 dB output is the half-power swing A/√2,
+    where the bandwidth analysis reads the -3 dB point (20 log10(1/√2) = -3.01 dB)."""
     f, amplitude = 3.17, math.pi / 4
     t = np.arange(0.0, 1.0 / f, 1e-5)
-    y = 10 ** (-3 / 20) * amplitude * np.sin(2 * math.pi * f * t)
+    y = math.sqrt(0.5) * amplitude * np.sin(2 * math.pi * f * t)
     peak = np.max(np.abs(np.diff(y, 2))) / 1e-10
     check = seed_checks.slew_against_bandwidth(52.0, 0.75, f, amplitude)
     assert check.bandwidth_acceleration_rad_s2 == pytest.approx(peak, rel=1e-4)
@@ -29,7 +30,7 @@ def test_the_inertia_bound_is_where_the_peak_torque_swings_the_attenuated_sine()
     same central difference as above, 1e-4) is the drive's peak torque; an inertia above it needs more."""
     f, amplitude, torque = 3.1, math.pi / 4, 230.0
     t = np.arange(0.0, 1.0 / f, 1e-5)
-    peak = np.max(np.abs(np.diff(10 ** (-3 / 20) * amplitude * np.sin(2 * math.pi * f * t), 2))) / 1e-10
+    peak = np.max(np.abs(np.diff(math.sqrt(0.5) * amplitude * np.sin(2 * math.pi * f * t), 2))) / 1e-10
     bound = seed_checks.inertia_bound("joint2", "bl25", torque, f, amplitude, 2.0)
     assert bound.max_inertia_kg_m2 * peak == pytest.approx(torque, rel=1e-4)
     assert bound.arm_inertia_kg_m2 * peak > torque
@@ -99,7 +100,7 @@ def test_the_report_carries_the_checks(tmp_path):
     # the inertia bounds: the identified arm's own G22 at the joint-2 bandwidth configuration, beside
     # the bound from Table 7-I's 230 Nm and the thesis's 3.1 Hz at ±45°
     g22 = load_arm("mit_3dof_identified").inertia_matrix(np.radians([0.0, 90.0, 0.0]))[1, 1]
-    bound = 230.0 / (10 ** (-3 / 20) * math.pi / 4 * (2 * math.pi * 3.1) ** 2)
+    bound = 230.0 / (math.sqrt(0.5) * math.pi / 4 * (2 * math.pi * 3.1) ** 2)
     assert f"| joint2 (bl25, 230 Nm) | 3.1 Hz | {bound:.2f} kg m² | {g22:.2f} kg m² |" in text
     assert "Above its bound (joint1, joint2) a joint is torque-limited" in text
 
@@ -131,7 +132,7 @@ def test_second_order_steps_match_scipy_and_the_torque_loop_fit_meets_the_three_
                      pre_window_s=1e-3, final_fraction=0.02)
     assert m.delay_time_s == pytest.approx(0.006, rel=1e-3) and m.settling_time_s == pytest.approx(0.060, rel=1e-3)
     w, h = signal.freqresp(signal.lti(num, den), w=np.linspace(1.0, 2000.0, 200001))
-    assert w[np.argmax(np.abs(h) < 10 ** (-3 / 20))] / (2 * math.pi) == pytest.approx(30.0, rel=1e-3)
+    assert w[np.argmax(np.abs(h) < math.sqrt(0.5))] / (2 * math.pi) == pytest.approx(30.0, rel=1e-3)
     # and no second-order loop of that bandwidth has both times within 10 %
     assert not any(abs(lp.delay_time_s - 0.006) < 6e-4 and abs(lp.settling_time_s - 0.060) < 6e-3
                    for lp in check.loops)
@@ -166,7 +167,7 @@ def test_the_pi_loop_scan_simulates_the_discrete_loop_that_scipy_gives():
         assert settling[0] == pytest.approx((outside[-1] + 1) * period, abs=1e-9)
         w = np.linspace(1.0, math.pi / period, 200001)
         _, h = signal.dfreqresp(signal.dlti(closed_num, closed_den, dt=period), w=w * period)
-        assert bandwidth[0] == pytest.approx(w[np.argmax(np.abs(h) < 10 ** (-3 / 20))] / (2 * math.pi), rel=0.012)
+        assert bandwidth[0] == pytest.approx(w[np.argmax(np.abs(h) < math.sqrt(0.5))] / (2 * math.pi), rel=0.012)
 
 
 def test_the_pi_loop_scan_finds_the_loops_that_meet_delay_and_bandwidth_and_none_that_settles_in_60_ms():

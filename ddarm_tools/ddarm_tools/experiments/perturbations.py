@@ -45,6 +45,9 @@ from typing import Any
 import numpy as np
 import yaml
 
+from ..analysis.frequency import HALF_POWER_GAIN
+from .seed_checks import minus_3_db_bandwidth_hz
+
 EXPERIMENTS = {"bandwidth_base": "yt.bw.base", "stiffness_base": "yt.stiffness.base",
                "coupling_m2m1_95_0p5hz": "yt.t72.m2m1.95.0p5hz", "coupling_m2m1_95_5hz": "yt.t72.m2m1.95.5hz"}
 """Experiment -> its row; the coupling rows are in dB and compare as amplitude ratios."""
@@ -97,7 +100,7 @@ def predicted_stiffness_n_per_mm(servo_arm, q: np.ndarray, reach_m: float, force
 def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: float,
                            joint: str = "joint1") -> float:
     """The PV law's -3 dB point (Hz) for a chirp of ``amplitude_rad`` on ``joint``: the linear loop's
-    on the plant's true inertia, or the torque-limited sqrt(√2 τ_max / (J A)) (module docstring)."""
+    on the plant's true inertia, or the torque-limited one, where J (A/√2) ω² = τ_max (module docstring)."""
     import scipy.optimize
 
     from ddarm_control.design import NormalisedGains, closed_loop_polynomial
@@ -111,9 +114,9 @@ def predicted_bandwidth_hz(servo_arm, plant_arm, q: np.ndarray, amplitude_rad: f
     # a fed-forward reference velocity adds the zero K_v s to the position reference's path
     numerator = poly[2:] if servo.pv_velocity_feedforward else poly[3:]
     response = lambda w: np.polyval(numerator, 1j * w) / np.polyval(poly, 1j * w)  # noqa: E731
-    w_linear = scipy.optimize.brentq(lambda w: abs(response(w)) - 1.0 / math.sqrt(2.0), 1e-3, 1e5)
+    w_linear = scipy.optimize.brentq(lambda w: abs(response(w)) - HALF_POWER_GAIN, 1e-3, 1e5)
     torque_max = _torque_max_nm(servo)
-    limited = math.sqrt(math.sqrt(2.0) * torque_max / (j * amplitude_rad)) / (2.0 * math.pi)
+    limited = minus_3_db_bandwidth_hz(torque_max / j, amplitude_rad)
     braking = abs(1.0 - response(w_linear)) * amplitude_rad > torque_max / kp
     return limited if braking else min(w_linear / (2.0 * math.pi), limited)
 

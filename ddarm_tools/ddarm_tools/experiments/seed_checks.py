@@ -30,9 +30,8 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq, least_squares
 
+from ddarm_tools.analysis.frequency import HALF_POWER_GAIN
 from ddarm_tools.analysis.step import step_metrics
-
-MINUS_3_DB = 10 ** (-3 / 20)
 
 
 @dataclass(frozen=True)
@@ -54,7 +53,13 @@ class SlewBandwidthCheck:
 def minus_3_db_acceleration(bandwidth_hz: float, amplitude_rad: float) -> float:
     """Peak acceleration (rad/s²) of the output sine at a bandwidth test's -3 dB point, for a
     reference sine of ``amplitude_rad`` (rad)."""
-    return MINUS_3_DB * amplitude_rad * (2 * math.pi * bandwidth_hz) ** 2
+    return HALF_POWER_GAIN * amplitude_rad * (2 * math.pi * bandwidth_hz) ** 2
+
+
+def minus_3_db_bandwidth_hz(acceleration_rad_s2: float, amplitude_rad: float) -> float:
+    """The bandwidth (Hz) at which the -3 dB output sine of a reference sine of ``amplitude_rad``
+    peaks at ``acceleration_rad_s2``: the inverse of :func:`minus_3_db_acceleration`."""
+    return math.sqrt(acceleration_rad_s2 / (HALF_POWER_GAIN * amplitude_rad)) / (2 * math.pi)
 
 
 def slew_against_bandwidth(tip_acceleration_m_s2: float, reach_m: float, bandwidth_hz: float,
@@ -188,7 +193,7 @@ def _tailed_metrics(x, dead_time_s: float) -> tuple[float, float, float]:
     m = step_metrics(np.concatenate([before, t]), np.concatenate([np.zeros(before.size), y]), 0.0,
                      pre_window_s=1e-3, final_fraction=0.02)
     gain = lambda w: abs((1.0 - tail) / (1.0 + 1j * w * fast) + tail / (1.0 + 1j * w * slow))  # noqa: E731
-    bandwidth = brentq(lambda w: gain(w) - MINUS_3_DB, 1e-3, 1e6) / (2 * math.pi)
+    bandwidth = brentq(lambda w: gain(w) - HALF_POWER_GAIN, 1e-3, 1e6) / (2 * math.pi)
     return m.delay_time_s, m.settling_time_s or math.inf, bandwidth
 
 
@@ -254,7 +259,7 @@ def _pi_loop_metrics(gain: np.ndarray, integral_s: np.ndarray, lag_s: float, per
     plant = (1.0 - a) / (z - a)
     controller = gain * (1.0 + period_s / (integral_s * (z - 1.0)))
     response = np.abs(controller * plant / (1.0 + controller * plant * z ** (-extra)))
-    below = response < 10 ** (-3 / 20)
+    below = response < HALF_POWER_GAIN
     bandwidth = np.where(below.any(axis=0), w[np.argmax(below, axis=0)] / (2 * math.pi), np.inf)
     return (np.where(settled, delay, np.inf), np.where(settled, settling, np.inf), np.where(settled, bandwidth, np.inf))
 
