@@ -72,10 +72,11 @@ catalogue_overrides:
   sensors: {isolation_gain_v_per_v: 113.69781}
 provenance:
   base: mit_3dof
-  fitted_at: '2026-12-22T15:59:47Z'
+  fitted_at: '2026-12-24T10:50:12Z'
   command: ddarm_tools identify
   tolerance_pct: 2.0
   tolerance_db: 0.5
+  max_runs: 10
   roles: ddarm_tools/config/thesis_roles.yaml
   unknowns:
     pv_speed:

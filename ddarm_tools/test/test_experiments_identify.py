@@ -311,6 +311,7 @@ def test_a_second_pass_refits_a_row_that_a_later_value_moved(tmp_path, monkeypat
     pole = data["servo_design"]["joint1"]["pva_pole_ratio_factor"]
     stiffness = 300.0 * (pole / 0.66) ** 3 * (1.0 + data["links"]["link2"]["com_m"])
     assert data["provenance"]["passes"] == passes and data["provenance"]["base"] == "mit_3dof"
+    assert data["provenance"]["max_runs"] == 6
     if passes == 1:
         assert stiffness / 300.0 - 1.0 > 0.1
     else:
@@ -328,6 +329,24 @@ def test_passes_below_one_are_refused(tmp_path, capsys):
         idf.main(["--passes", "0"])
     assert exit_.value.code == 2 and "--passes must be >= 1" in capsys.readouterr().err
 
+
+
+def test_the_commands_defaults_are_the_shipped_sets_recipe(tmp_path, monkeypatch):
+    """`identify` with no flags fits as the shipped set was fitted (its provenance: passes and runs
+    per unknown), so the one command reproduces it; with fewer runs the coupled forearm group ends
+    outside its tolerance (docs/IDENTIFICATION.md)."""
+    from ddarm_description.params import resolve_arm_path
+
+    seen = {}
+
+    def capture(*args, **kwargs):
+        seen.update(max_runs=args[7], passes=args[8])
+        raise idf.FitError("captured")
+
+    monkeypatch.setattr(idf, "identify_passes", capture)
+    assert idf.main(["--output", str(tmp_path / "set.yaml")]) == 1
+    shipped = yaml.safe_load(resolve_arm_path("mit_3dof_identified").read_text())["provenance"]
+    assert seen == {"max_runs": shipped["max_runs"], "passes": shipped["passes"]} == {"max_runs": 10, "passes": 2}
 
 @pytest.mark.parametrize("tolerance_db, converges", [(idf.DB_TOLERANCE, True), (0.05, False)])
 def test_a_db_fit_stops_within_the_db_tolerance_on_rows_read_in_counts(tmp_path, monkeypatch, tolerance_db, converges):

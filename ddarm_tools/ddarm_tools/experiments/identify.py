@@ -1,8 +1,8 @@
 """`ddarm_tools identify`: fit the arm set's unknowns to the thesis's fit rows, write the identified set.
 
     ddarm_tools identify [--base mit_3dof] [--name mit_3dof_identified] [--only pv_speed ...]
-                         [--short] [--composed] [--tolerance-pct 2] [--tolerance-db 0.5] [--max-runs 6]
-                         [--passes 1]
+                         [--short] [--composed] [--tolerance-pct 2] [--tolerance-db 0.5] [--max-runs 10]
+                         [--passes 2]
 
 Each unknown is one scalar of the parameter set, fixed by one fit row of
 ``config/thesis_roles.yaml`` (declared before any fit ran; a row declared ``validation`` is never
@@ -16,8 +16,10 @@ bandwidth; the forearm's mass offset, across and along its axis, and joint 2's d
 95° and 110° 5 Hz motor 2 -> motor 1 rows).
 The unknowns are fitted one after another in the order of ``UNKNOWNS``, each on the set
 with every earlier value; a later value can move an earlier row a little (docs/IDENTIFICATION.md:
-the ripple moves the joints 2-3 stiffness by 3 %), and a second pass (``--passes 2``, or ``--base``
-the identified set) refits from there. The result is written
+the ripple moves the joints 2-3 stiffness by 3 %), and a second pass (``--passes 2``, the default,
+or ``--base`` the identified set) refits from there. The defaults are the shipped set's recipe: two
+passes, and ten runs per unknown, which the coupled forearm group needs from its starts (with six it
+ends outside its tolerance). The result is written
 as a parameter set of ddarm_description (the base set plus ``servo_design`` /
 ``catalogue_overrides``) with a ``provenance`` section: which row fixed which value, from which
 runs, with what residual.
@@ -475,7 +477,7 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
     data["provenance"] = {"base": earlier.get("base", base_name),
                           "fitted_at": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
                           "command": "ddarm_tools identify" + (" --short" if short else ""),
-                          "tolerance_pct": 100.0 * tolerance, "tolerance_db": tolerance_db,
+                          "tolerance_pct": 100.0 * tolerance, "tolerance_db": tolerance_db, "max_runs": max_runs,
                           "roles": "ddarm_tools/config/thesis_roles.yaml",
                           "unknowns": {**earlier.get("unknowns", {}), **provenance}}
     return Identified(data, chosen_runs)
@@ -519,6 +521,11 @@ class Identified:
         return path if path is not None and path.exists() else None
 
 
+DEFAULT_MAX_RUNS = 10
+"""``--max-runs``: what the coupled forearm group needs from its starts (docs/IDENTIFICATION.md)."""
+DEFAULT_PASSES = 2
+"""``--passes``: the second pass refits the rows the forearm's offset moved (the base's PVA pole, the ripple)."""
+
 HEADER = ("# Written by `ddarm_tools identify` (docs/IDENTIFICATION.md): the base set with the unknowns\n"
           "# fitted to the fit rows of ddarm_tools/config/thesis_roles.yaml; see provenance. Rerun, do not edit.\n"
           "# The base set's comments say why each of its numbers is what it is.\n")
@@ -543,8 +550,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tolerance-pct", type=float, default=2.0, help="stop once the row is this close (%%)")
     p.add_argument("--tolerance-db", type=float, default=DB_TOLERANCE,
                    help="stop once a dB row (their mean) is this close (dB)")
-    p.add_argument("--max-runs", type=int, default=6, help="runs per unknown (or coupled group) at most")
-    p.add_argument("--passes", type=int, default=1,
+    p.add_argument("--max-runs", type=int, default=DEFAULT_MAX_RUNS,
+                   help="runs per unknown (or coupled group) at most")
+    p.add_argument("--passes", type=int, default=DEFAULT_PASSES,
                    help="fit the unknowns this many times in order, each pass on the last one's set (a value "
                         "fitted later can move an earlier row; docs/IDENTIFICATION.md)")
     p.add_argument("--out", type=Path, default=Path("runs/identify"), help="run directories go here")
