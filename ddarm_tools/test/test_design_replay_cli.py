@@ -21,15 +21,16 @@ from ddarm_tools.design.errors import DesignInputError
 Q0 = np.array([0.0, np.radians(90.0)])
 
 
-def write_run(path: Path, arm, torque, dt=0.01, samples=12):
-    """kd model integrated from rest under a constant torque pair, sampled every dt."""
+def write_run(path: Path, arm, torque, dt=0.01, samples=12, keep=slice(None)):
+    """kd model integrated from rest under a constant torque pair, sampled every dt (``keep``: the
+    samples this file holds, for a split bag)."""
     rhs = lambda t, x: np.concatenate([x[2:], arm.forward_dynamics(x[:2], x[2:], torque)])  # noqa: E731
     times = dt * np.arange(samples)
     sol = solve_ivp(rhs, (0, times[-1]), np.concatenate([Q0, [0, 0]]), t_eval=times, rtol=1e-11, atol=1e-13)
     with open(path, "wb") as f:
         writer = Writer(f)
         schema = writer.register_msgdef("sensor_msgs/msg/JointState", ros2msg_definition("sensor_msgs/msg/JointState"))
-        for k, t in enumerate(times):
+        for k, t in list(enumerate(times))[keep]:
             ns = int(round(t * 1e9))
             msg = {"header": {"stamp": {"sec": ns // 10**9, "nanosec": ns % 10**9}, "frame_id": ""},
                    "name": list(arm.joint_names), "position": sol.y[:2, k].tolist(),
@@ -71,6 +72,22 @@ def test_vertex_measures_reproduce_table4_arithmetic():
     assert a_max == pytest.approx(np.hypot(-4.08, 6.02))
     assert a_iso == pytest.approx(abs(-4.08 * 6.31 - 6.02 * 2.96) / np.hypot(1.12, 12.33))
 
+
+
+def test_a_split_bag_is_read_whole_in_its_files_order(tmp_path):
+    """A rosbag2 directory split into r_0.mcap and r_1.mcap reads as the one-file bag: every
+    sample, in order (reading the first file only gave half)."""
+    arm = load_arm("kd_type1")
+    whole = rp.read_joint_states(write_run(tmp_path / "whole.mcap", arm, (8.0, 2.0)), arm.joint_names)
+    split = tmp_path / "split"
+    split.mkdir()
+    write_run(split / "r_0.mcap", arm, (8.0, 2.0), keep=slice(0, 6))
+    write_run(split / "r_1.mcap", arm, (8.0, 2.0), keep=slice(6, None))
+    parts = rp.read_joint_states(split, arm.joint_names)
+    assert len(parts.time_s) == len(whole.time_s) == 12
+    np.testing.assert_array_equal(parts.time_s, whole.time_s)
+    np.testing.assert_array_equal(parts.position, whole.position)
+    np.testing.assert_array_equal(parts.effort, whole.effort)
 
 def test_replay_bad_input(tmp_path):
     arm = load_arm("kd_type1")

@@ -34,37 +34,23 @@ class JointSamples:
 
 
 def read_joint_states(bag: str | Path, joint_names, topic: str = JOINT_STATES_TOPIC) -> JointSamples:
-    """Read sensor_msgs/JointState from a rosbag2 MCAP file (one .mcap or a bag directory)."""
-    from mcap_ros2.reader import read_ros2_messages
+    """Read sensor_msgs/JointState from a rosbag2 MCAP bag (one .mcap or a bag directory, split
+    files in order) through the analysis's bag reader."""
+    from ddarm_tools.analysis.bagio import read_bag
+    from ddarm_tools.analysis.errors import AnalysisInputError
 
-    path = Path(bag)
-    if path.is_dir():
-        files = sorted(path.glob("*.mcap"))
-        if not files:
-            raise DesignInputError(f"bag directory {path} holds no .mcap file")
-        path = files[0]
-    if not path.is_file():
-        raise DesignInputError(f"bag {path} does not exist")
-    times, positions, efforts = [], [], []
     try:
-        for message in read_ros2_messages(str(path), topics=[topic]):
-            msg = message.ros_msg
-            names = list(msg.name)
-            missing = [j for j in joint_names if j not in names]
-            if missing:
-                raise DesignInputError(f"{path}: {topic} message lacks joints {missing} (has {names})")
-            index = [names.index(j) for j in joint_names]
-            times.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
-            positions.append([msg.position[i] for i in index])
-            efforts.append([msg.effort[i] for i in index] if len(msg.effort) == len(names) else None)
-    except DesignInputError:
-        raise
-    except Exception as exc:  # the mcap readers raise many types on a damaged or foreign file
-        raise DesignInputError(f"cannot read {path} as a ROS 2 MCAP bag: {exc}") from exc
-    if len(times) < 3:
-        raise DesignInputError(f"{path}: need at least 3 {topic} messages for (2.37), found {len(times)}")
-    effort = None if any(e is None for e in efforts) else np.array(efforts)
-    return JointSamples(np.array(times), np.array(positions), effort)
+        series = read_bag(bag, [topic], progress=False)[topic]
+    except AnalysisInputError as exc:
+        raise DesignInputError(str(exc)) from exc
+    missing = [j for j in joint_names if j not in series.names]
+    if missing:
+        raise DesignInputError(f"{bag}: {topic} message lacks joints {missing} (has {list(series.names)})")
+    if len(series.time_s) < 3:
+        raise DesignInputError(f"{bag}: need at least 3 {topic} messages for (2.37), found {len(series.time_s)}")
+    index = [series.names.index(j) for j in joint_names]
+    effort = series.effort[:, index] if series.effort.shape[1] == len(series.names) else None
+    return JointSamples(series.time_s, series.position[:, index], effort)
 
 
 @dataclass(frozen=True)
