@@ -73,7 +73,6 @@ def test_vertex_measures_reproduce_table4_arithmetic():
     assert a_iso == pytest.approx(abs(-4.08 * 6.31 - 6.02 * 2.96) / np.hypot(1.12, 12.33))
 
 
-
 def test_a_split_bag_is_read_whole_in_its_files_order(tmp_path):
     """A rosbag2 directory split into r_0.mcap and r_1.mcap reads as the one-file bag: every
     sample, in order (reading the first file only gave half)."""
@@ -88,6 +87,7 @@ def test_a_split_bag_is_read_whole_in_its_files_order(tmp_path):
     np.testing.assert_array_equal(parts.time_s, whole.time_s)
     np.testing.assert_array_equal(parts.position, whole.position)
     np.testing.assert_array_equal(parts.effort, whole.effort)
+
 
 def test_replay_bad_input(tmp_path):
     arm = load_arm("kd_type1")

@@ -330,7 +330,6 @@ def test_passes_below_one_are_refused(tmp_path, capsys):
     assert exit_.value.code == 2 and "--passes must be >= 1" in capsys.readouterr().err
 
 
-
 def test_the_commands_defaults_are_the_shipped_sets_recipe(tmp_path, monkeypatch):
     """`identify` with no flags fits as the shipped set was fitted (its provenance: passes and runs
     per unknown), so the one command reproduces it; with fewer runs the coupled forearm group ends
@@ -347,6 +346,7 @@ def test_the_commands_defaults_are_the_shipped_sets_recipe(tmp_path, monkeypatch
     assert idf.main(["--output", str(tmp_path / "set.yaml")]) == 1
     shipped = yaml.safe_load(resolve_arm_path("mit_3dof_identified").read_text())["provenance"]
     assert seen == {"max_runs": shipped["max_runs"], "passes": shipped["passes"]} == {"max_runs": 10, "passes": 2}
+
 
 @pytest.mark.parametrize("tolerance_db, converges", [(idf.DB_TOLERANCE, True), (0.05, False)])
 def test_a_db_fit_stops_within_the_db_tolerance_on_rows_read_in_counts(tmp_path, monkeypatch, tolerance_db, converges):

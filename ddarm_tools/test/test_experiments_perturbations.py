@@ -91,12 +91,11 @@ def test_the_torque_limited_point_is_where_the_output_swing_needs_the_drives_tor
     assert _swing_torque_nm(ref, Q_BANDWIDTH, "joint1", 0.785, f) == pytest.approx(P._torque_max_nm(servo), rel=1e-12)
 
 
-
 def test_the_seed_checks_inertia_bound_and_the_torque_limited_prediction_are_one_relation():
     """The report's inertia bound (seed_checks) at the bandwidth this model predicts for the base's
     torque-limited chirp is the base's own inertia: both read the -3 dB point as the bandwidth
     analysis does (|H| = 1/√2), to the root finder's 1e-9 (10^(-3/20) in one of them was 0.06 % apart)."""
-    from ddarm_tools.analysis.frequency import HALF_POWER_DB
+    from ddarm_tools.analysis.frequency import HALF_POWER_DB, HALF_POWER_GAIN
     from ddarm_tools.experiments import seed_checks
 
     ref = load_arm(ARM)
@@ -106,7 +105,8 @@ def test_the_seed_checks_inertia_bound_and_the_torque_limited_prediction_are_one
     j = ref.inertia_matrix(Q_BANDWIDTH)[0, 0]
     bound = seed_checks.inertia_bound("joint1", "bl35", P._torque_max_nm(servo), f, 0.785, j)
     assert bound.max_inertia_kg_m2 == pytest.approx(j, rel=1e-9)
-    assert 20 * math.log10(seed_checks.HALF_POWER_GAIN) == pytest.approx(HALF_POWER_DB, abs=1e-12)
+    assert 20 * math.log10(HALF_POWER_GAIN) == pytest.approx(HALF_POWER_DB, abs=1e-12)
+
 
 def test_past_the_linear_error_the_braking_curve_takes_joint_3_to_its_torque_limit():
     """Joint 3 (h33 = 0.76 kg m²) has torque to spare at its linear -3 dB point, but a 90° chirp's

@@ -38,7 +38,7 @@ from .errors import AnalysisInputError
 from .signals import finite_signal, same_length
 
 HALF_POWER_DB = 10.0 * np.log10(0.5)
-HALF_POWER_GAIN = float(np.sqrt(0.5))
+HALF_POWER_GAIN = float(10.0 ** (HALF_POWER_DB / 20.0))
 """|H| at the -3 dB bandwidth as this module measures it (1/√2); the seed checks and the
 perturbation model take the same point."""
 

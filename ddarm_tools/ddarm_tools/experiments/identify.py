@@ -109,6 +109,12 @@ class FitError(RuntimeError):
     pass
 
 
+DEFAULT_MAX_RUNS = 10
+"""``--max-runs``: what the coupled forearm group needs from its starts (docs/IDENTIFICATION.md)."""
+DEFAULT_PASSES = 2
+"""``--passes``: the second pass refits the rows the forearm's offset moved (the base's PVA pole, the ripple)."""
+
+
 def _check_row(target: float, start: float, bounds: tuple[float, float]) -> None:
     if not (target > 0.0 and math.isfinite(target)):
         raise FitError(f"target must be a positive finite number, got {target}")
@@ -118,7 +124,7 @@ def _check_row(target: float, start: float, bounds: tuple[float, float]) -> None
 
 
 def fit_scalar(measure: Callable[[float], float], target: float, start: float, exponent: float,
-               bounds: tuple[float, float], tolerance: float = 0.02, max_runs: int = 6) -> FitResult:
+               bounds: tuple[float, float], tolerance: float = 0.02, max_runs: int = DEFAULT_MAX_RUNS) -> FitResult:
     """Find ``value`` with ``measure(value)`` within ``tolerance`` (relative) of ``target``.
 
     Secant in log-log space: a power law ``row ∝ value^k`` is solved in one step once k is known;
@@ -153,7 +159,7 @@ def fit_scalar(measure: Callable[[float], float], target: float, start: float, e
 
 def fit_vector(measure: Callable[[list[float]], list[float]], targets: list[float], start: list[float],
                jacobian: list[list[float]], bounds: list[tuple[float, float]], tolerance: float = 0.02,
-               max_runs: int = 6) -> list[FitResult]:
+               max_runs: int = DEFAULT_MAX_RUNS) -> list[FitResult]:
     """Find values with every ``measure(values)[i]`` within ``tolerance`` of ``targets[i]``: as
     many values as rows, coupled (each moves every row).
 
@@ -484,7 +490,7 @@ def identify(base_name: str, name: str, fits: list[Fit], out_root: Path, short: 
 
 
 def identify_passes(base_name: str, name: str, fits: list[Fit], out_root: Path, short: bool, composed: bool,
-                    tolerance: float, max_runs: int, passes: int = 1, log: Callable[[str], None] = print,
+                    tolerance: float, max_runs: int, passes: int = DEFAULT_PASSES, log: Callable[[str], None] = print,
                     tolerance_db: float = DB_TOLERANCE) -> Identified:
     """``identify`` ``passes`` times, each pass on the set the last one wrote and with the estimator
     calibration its ADC-gain run made: a value fitted later can move a row fitted earlier (the
@@ -520,11 +526,6 @@ class Identified:
         path = run / "calibrate" / "calibration.yaml" if run else None
         return path if path is not None and path.exists() else None
 
-
-DEFAULT_MAX_RUNS = 10
-"""``--max-runs``: what the coupled forearm group needs from its starts (docs/IDENTIFICATION.md)."""
-DEFAULT_PASSES = 2
-"""``--passes``: the second pass refits the rows the forearm's offset moved (the base's PVA pole, the ripple)."""
 
 HEADER = ("# Written by `ddarm_tools identify` (docs/IDENTIFICATION.md): the base set with the unknowns\n"
           "# fitted to the fit rows of ddarm_tools/config/thesis_roles.yaml; see provenance. Rerun, do not edit.\n"
