@@ -117,7 +117,9 @@ def test_other_seed_gives_other_noise(domain, tmp_path):
 
 
 def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_path):
-    """kill -9 of joint 2's servo: at the first tick after lockstep_timeout_s its bridge opens and
+    """Joint 2's servo falls silent at a fixed tick, while the joint still moves (a wall-clock kill
+    caught it already at rest on an idle machine, where lockstep outruns real time), then gets
+    kill -9: at the first tick after lockstep_timeout_s its bridge opens and
     the brake holds the joint (before, the drive kept the last current and the joint ran off, e.g.
     1.571 -> 2.43 rad in 12 s); /ddarm/sim/status says COMMAND_TIMEOUT and brake engaged. A new
     servo for joint 2 is waited for again and drives the joint on; the others never stopped."""
@@ -128,7 +130,8 @@ def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_pa
     sim = start(sim_command(duration_s=ticks / 1000.0, lockstep_timeout_s=1.0), domain.env(), sim_log)
     others = start(responder_command(tmp_path / "others.npy", joints=("joint1", "joint3"), duration_ticks=ticks),
                    domain.env(), tmp_path / "others.log")
-    dying = start(responder_command(tmp_path / "dying.npy", joints=("joint2",)), domain.env(), tmp_path / "dying.log")
+    dying = start(responder_command(tmp_path / "dying.npy", joints=("joint2",), answer_limit=150), domain.env(),
+                  tmp_path / "dying.log")
     rclpy.init(domain_id=domain.id)
     node = Node("status_listener")
     status = []
@@ -137,9 +140,8 @@ def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_pa
     reborn = None
     try:
         wait_for_line(sim_log, "ddarm.sim]: sim running", 60)
-        time.sleep(0.3)
-        dying.kill()                                                     # no clean stop: SIGKILL
         wait_for_line(sim_log, "joint2: no command stamped", 60)
+        dying.kill()                                                     # no clean stop: SIGKILL
         end = time.monotonic() + 30
         while time.monotonic() < end and not any(
                 "COMMAND_TIMEOUT" in s["ddarm/sim/joint2"].message for s in status):
