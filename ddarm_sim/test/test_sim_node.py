@@ -124,7 +124,12 @@ def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_pa
     1.571 -> 2.43 rad in 12 s); /ddarm/sim/status says COMMAND_TIMEOUT and brake engaged. A new
     servo for joint 2 is waited for again and drives the joint on; the others never stopped."""
     sim_log = tmp_path / "sim.log"
-    ticks = 12000
+    # the new servo joins at a tick set by how fast lockstep runs while its process starts: 4185-5566
+    # in six runs on an idle machine here, 2634-3200 beside two CPU hogs, after 6500 in a CI run (its
+    # last second began under the 4.5 s the responder's lightly damped PD takes to settle); the run
+    # leaves room to settle after a join at tick 24000, four times the latest seen here
+    ticks = 30000
+    settled_after = 5000
     # 1 s, not 0.3: a CI run lost joints 1 and 3 too in a 303 ms stall of this shared machine, and
     # the simulator, waiting for no one, ran to its end before the new servo could join
     sim = start(sim_command(duration_s=ticks / 1000.0, lockstep_timeout_s=1.0), domain.env(), sim_log)
@@ -169,8 +174,12 @@ def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_pa
     # died out (0.3 s), holds it to 0.01° (two resolver counts); before the fix it kept
     # accelerating on the held current
     assert lost + 300 < back and np.ptp(q2[lost + 300:back]) < 0.01, (lost, back, np.ptp(q2[lost + 300:back]))
-    # servoed again: the responder's PD takes it to its own rest (4° on, its gravity offset) and holds it
-    assert abs(q2[-1] - q2[back]) > 1.0 and np.ptp(q2[-1000:]) < 0.05, (q2[back], q2[-1])
+    # servoed again: the responder's PD (joint 2: about 0.9 Hz, damping ratio about 0.2 on the arm's
+    # inertia) takes it to its own rest (4° on, its gravity offset) and holds it; in three runs its
+    # ring fell under 0.05° peak to peak (about nine resolver counts) 4.5 s after the join
+    rest = q2[back + settled_after:back + settled_after + 1000]
+    assert back + settled_after + 1000 <= ticks, f"the new servo joined at tick {back}, too late to see it settle"
+    assert abs(rest[-1] - q2[back]) > 1.0 and np.ptp(rest) < 0.05, (back, q2[back], rest[-1], np.ptp(rest))
 
 
 def _set_parameter(node, name, value, kind):
