@@ -1,6 +1,7 @@
 """Test process: answers every /ddarm/joint_states tick with a deterministic PD current command
 (stamped with the state's stamp) for the given joints, and records every state it received
-(stamp, positions, velocities, current amplitudes) and, in ``<output>_phases.npy``, every
+(stamp, positions, velocities, current amplitudes; it prints `sim_responder: first state` on the
+first) and, in ``<output>_phases.npy``, every
 ``/ddarm/phase_currents`` message (stamp, then the phase currents in A in the message's order).
 
 argv: output.npy, comma-separated joints, ticks to record before exiting (0: until SIGINT),
@@ -39,6 +40,8 @@ class Responder(Node):
 
     def on_state(self, msg):
         q, qd = np.array(msg.position), np.array(msg.velocity)
+        if not self.records:
+            print("sim_responder: first state", flush=True)
         self.records.append(np.concatenate([[self.stamp_ns(msg)], q, qd, msg.effort]))
         if self.answer_limit and len(self.records) > self.answer_limit:
             return

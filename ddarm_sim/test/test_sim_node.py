@@ -6,6 +6,7 @@ import re
 import subprocess
 import sys
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -116,6 +117,24 @@ def test_other_seed_gives_other_noise(domain, tmp_path):
     assert not np.array_equal(a[:, 4:], b[:, 4:])
 
 
+def _restarted_servo(tmp_path, domain, ticks):
+    """A new servo process for joint 2, once more if the first hears nothing from the simulator: in
+    one of 37 runs here (2026-12-24) a servo started right after the kill -9 received no message in
+    14.8 s while the others' servo saw every tick; not seen again in 20 more runs nor in 59
+    kill-and-restart cycles of the same processes on one simulator. Its traffic is the DDS layer's;
+    what this test holds the simulator to is what it does once a servo answers."""
+    reborn = start(responder_command(tmp_path / "reborn.npy", joints=("joint2",), duration_ticks=ticks),
+                   domain.env(), tmp_path / "reborn.log")
+    try:
+        wait_for_line(tmp_path / "reborn.log", "sim_responder: first state", 15)
+    except AssertionError:
+        stop(reborn)
+        warnings.warn("joint 2's new servo heard nothing from the simulator in 15 s; starting another", stacklevel=2)
+        reborn = start(responder_command(tmp_path / "reborn.npy", joints=("joint2",), duration_ticks=ticks),
+                       domain.env(), tmp_path / "reborn_again.log")
+    return reborn
+
+
 def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_path):
     """Joint 2's servo falls silent at a fixed tick, while the joint still moves (a wall-clock kill
     caught it already at rest on an idle machine, where lockstep outruns real time), then gets
@@ -124,17 +143,14 @@ def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_pa
     1.571 -> 2.43 rad in 12 s); /ddarm/sim/status says COMMAND_TIMEOUT and brake engaged. A new
     servo for joint 2 is waited for again and drives the joint on; the others never stopped."""
     sim_log = tmp_path / "sim.log"
-    # the new servo joins at a tick set by how fast lockstep runs while its process starts: 4185-5566
-    # in six runs on an idle machine here, 2634-3200 beside two CPU hogs, after 6500 in a CI run (its
-    # last second began under the 4.5 s the responder's lightly damped PD takes to settle); the run
-    # leaves room to settle after a join at tick 24000, four times the latest seen here
-    ticks = 30000
-    settled_after = 5000
-    # 1 s, not 0.3: a CI run lost joints 1 and 3 too in a 303 ms stall of this shared machine, and
-    # the simulator, waiting for no one, ran to its end before the new servo could join
-    sim = start(sim_command(duration_s=ticks / 1000.0, lockstep_timeout_s=1.0), domain.env(), sim_log)
-    others = start(responder_command(tmp_path / "others.npy", joints=("joint1", "joint3"), duration_ticks=ticks),
-                   domain.env(), tmp_path / "others.log")
+    # The simulator runs until stopped, after the new servo has seen SERVOED_TICKS states: its join
+    # tick follows lockstep's pace while its process starts (2634-5566 in eleven runs here, after
+    # 6500 in a CI run, which a fixed 12 s run then ended before the joint had settled).
+    servoed_ticks, settled_after = 8000, 5000
+    # 1 s, not 0.3: a CI run lost joints 1 and 3 too in a 303 ms stall of this shared machine
+    sim = start(sim_command(lockstep_timeout_s=1.0), domain.env(), sim_log)
+    others = start(responder_command(tmp_path / "others.npy", joints=("joint1", "joint3")), domain.env(),
+                   tmp_path / "others.log")
     dying = start(responder_command(tmp_path / "dying.npy", joints=("joint2",), answer_limit=150), domain.env(),
                   tmp_path / "dying.log")
     rclpy.init(domain_id=domain.id)
@@ -151,25 +167,28 @@ def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_pa
         while time.monotonic() < end and not any(
                 "COMMAND_TIMEOUT" in s["ddarm/sim/joint2"].message for s in status):
             rclpy.spin_once(node, timeout_sec=0.1)
-        reborn = start(responder_command(tmp_path / "reborn.npy", joints=("joint2",)), domain.env(),
-                       tmp_path / "reborn.log")
+        reborn = _restarted_servo(tmp_path, domain, servoed_ticks)
         wait_for_line(sim_log, "joint2: its servo answers tick", 60)
-        assert wait_exit(sim, 300) == 0
+        assert wait_exit(reborn, 300) == 0
     finally:
         node.destroy_node()
         rclpy.shutdown()
         for p in (dying, reborn):
             if p is not None:
                 stop(p)
-    wait_exit(others, 30)
+        sim_code = stop(sim, timeout=30)
+        stop(others)
+    assert sim_code == 0, sim_log.read_text()
     log = sim_log.read_text()
     timed_out = {s["ddarm/sim/joint2"].message: {v.key: v.value for v in s["ddarm/sim/joint2"].values}
                  for s in status if "COMMAND_TIMEOUT" in s["ddarm/sim/joint2"].message}
     assert timed_out and all(v["brake_engaged"] == "True" and v["enabled"] == "False" for v in timed_out.values())
     lost = int(re.search(r"joint2: no command stamped (\d+) ns", log).group(1)) // 1_000_000
     back = int(re.search(r"joint2: its servo answers tick (\d+) ns", log).group(1)) // 1_000_000
-    q2 = np.degrees(np.load(tmp_path / "others.npy")[:, 2])
-    assert len(q2) == ticks, "the other joints' ticks all ran"
+    others_seen = np.load(tmp_path / "others.npy")
+    np.testing.assert_array_equal(others_seen[:, 0].astype(np.int64), np.arange(len(others_seen)) * 1_000_000,
+                                  err_msg="the other joints' servo saw every tick, in order, once")
+    q2 = np.degrees(others_seen[:, 2])
     # the brake catches the moving joint and, once its lining's ringing with the arm's inertia has
     # died out (0.3 s), holds it to 0.01° (two resolver counts); before the fix it kept
     # accelerating on the held current
@@ -177,8 +196,9 @@ def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_pa
     # servoed again: the responder's PD (joint 2: about 0.9 Hz, damping ratio about 0.2 on the arm's
     # inertia) takes it to its own rest (4° on, its gravity offset) and holds it; in three runs its
     # ring fell under 0.05° peak to peak (about nine resolver counts) 4.5 s after the join
+    servoed_until = int(np.load(tmp_path / "reborn.npy")[-1, 0]) // 1_000_000
+    assert back + settled_after + 1000 <= servoed_until, (back, servoed_until)
     rest = q2[back + settled_after:back + settled_after + 1000]
-    assert back + settled_after + 1000 <= ticks, f"the new servo joined at tick {back}, too late to see it settle"
     assert abs(rest[-1] - q2[back]) > 1.0 and np.ptp(rest) < 0.05, (back, q2[back], rest[-1], np.ptp(rest))
 
 
