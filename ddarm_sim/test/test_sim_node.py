@@ -119,19 +119,20 @@ def test_other_seed_gives_other_noise(domain, tmp_path):
 
 def _restarted_servo(tmp_path, domain, ticks):
     """A new servo process for joint 2, once more if the first hears nothing from the simulator: in
-    one of 37 runs here (2026-12-24) a servo started right after the kill -9 received no message in
-    14.8 s while the others' servo saw every tick; not seen again in 20 more runs nor in 59
-    kill-and-restart cycles of the same processes on one simulator. Its traffic is the DDS layer's;
-    what this test holds the simulator to is what it does once a servo answers."""
-    reborn = start(responder_command(tmp_path / "reborn.npy", joints=("joint2",), duration_ticks=ticks),
-                   domain.env(), tmp_path / "reborn.log")
+    1 of 38 runs of this test (2026-12-24, here and in CI) a servo started right after the kill -9
+    received no message in 14.8 s while the others' servo saw every tick; 59 kill-and-restart cycles
+    of the same processes on one simulator never showed it. Its traffic is the DDS layer's; what
+    this test holds the simulator to is what it does once a servo answers."""
+    def launch(log):
+        return start(responder_command(tmp_path / "reborn.npy", joints=("joint2",), duration_ticks=ticks),
+                     domain.env(), tmp_path / log)
+    reborn = launch("reborn.log")
     try:
         wait_for_line(tmp_path / "reborn.log", "sim_responder: first state", 15)
     except AssertionError:
         stop(reborn)
         warnings.warn("joint 2's new servo heard nothing from the simulator in 15 s; starting another", stacklevel=2)
-        reborn = start(responder_command(tmp_path / "reborn.npy", joints=("joint2",), duration_ticks=ticks),
-                       domain.env(), tmp_path / "reborn_again.log")
+        reborn = launch("reborn_again.log")
     return reborn
 
 
