@@ -144,7 +144,7 @@ def test_a_dead_servo_stops_its_drive_and_a_restarted_one_rejoins(domain, tmp_pa
     1.571 -> 2.43 rad in 12 s); /ddarm/sim/status says COMMAND_TIMEOUT and brake engaged. A new
     servo for joint 2 is waited for again and drives the joint on; the others never stopped."""
     sim_log = tmp_path / "sim.log"
-    # The simulator runs until stopped, after the new servo has seen SERVOED_TICKS states: its join
+    # The simulator runs until stopped, after the new servo has seen servoed_ticks states: its join
     # tick follows lockstep's pace while its process starts (2634-5566 in eleven runs here, after
     # 6500 in a CI run, which a fixed 12 s run then ended before the joint had settled).
     servoed_ticks, settled_after = 8000, 5000

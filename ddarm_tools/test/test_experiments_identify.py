@@ -1,5 +1,7 @@
 """`ddarm_tools identify`: the secant fit on known laws, bad input, and one real fit in short form."""
 
+import inspect
+
 import pytest
 import yaml
 
@@ -336,10 +338,11 @@ def test_the_commands_defaults_are_the_shipped_sets_recipe(tmp_path, monkeypatch
     outside its tolerance (docs/IDENTIFICATION.md)."""
     from ddarm_description.params import resolve_arm_path
 
-    seen = {}
+    seen, signature = {}, inspect.signature(idf.identify_passes)
 
     def capture(*args, **kwargs):
-        seen.update(max_runs=args[7], passes=args[8])
+        call = signature.bind(*args, **kwargs).arguments
+        seen.update(max_runs=call["max_runs"], passes=call["passes"])
         raise idf.FitError("captured")
 
     monkeypatch.setattr(idf, "identify_passes", capture)
