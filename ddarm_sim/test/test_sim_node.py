@@ -120,9 +120,9 @@ def test_other_seed_gives_other_noise(domain, tmp_path):
 def _restarted_servo(tmp_path, domain, ticks):
     """A new servo process for joint 2, once more if the first hears nothing from the simulator: in
     1 of 38 runs of this test (2026-12-24, here and in CI) a servo started right after the kill -9
-    received no message in 14.8 s while the others' servo saw every tick; 59 kill-and-restart cycles
-    of the same processes on one simulator never showed it. Its traffic is the DDS layer's; what
-    this test holds the simulator to is what it does once a servo answers."""
+    received no message in 14.8 s while the others' servo saw every tick; 60 restarts of
+    bench/servo_restart_soak.py on one simulator never showed it. Its traffic is the DDS layer's;
+    what this test holds the simulator to is what it does once a servo answers."""
     def launch(log):
         return start(responder_command(tmp_path / "reborn.npy", joints=("joint2",), duration_ticks=ticks),
                      domain.env(), tmp_path / log)
